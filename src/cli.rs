@@ -14,6 +14,9 @@ use std::path::PathBuf;
 struct Cli {
     #[command(subcommand)]
     command: Command,
+    /// No progress bars (they are also off when stderr is not a terminal).
+    #[arg(long, global = true)]
+    quiet: bool,
 }
 
 /// The scenario file and its overrides, common to every command.
@@ -38,7 +41,8 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// Run the fast loop (ball, ring and cage dynamics) and write DIR/summary.json.
+    /// Run the fast loop (ball, ring and cage dynamics); write DIR/summary.json and, as the
+    /// scenario's [output] asks, DIR/run.mcap, DIR/run.rrd and DIR/plots/.
     Dynamics {
         #[command(flatten)]
         input: ScenarioArgs,
@@ -62,7 +66,7 @@ enum Command {
     Run {
         #[command(flatten)]
         input: ScenarioArgs,
-        /// Output directory (checkpoints, worn meshes, summary.json).
+        /// Output directory (checkpoints, worn meshes, summary.json, run.mcap, run.rrd, plots/).
         #[arg(long, default_value = "out")]
         out: PathBuf,
         /// Go on from the last complete epoch of an earlier run in --out.
@@ -82,10 +86,10 @@ pub fn run() -> i32 {
             input,
             out,
             revolutions,
-        } => load(&input).and_then(|s| commands::dynamics(&s, &out, revolutions)),
+        } => load(&input).and_then(|s| commands::dynamics(&s, &out, revolutions, cli.quiet)),
         Command::Mesh { input, out } => load(&input).and_then(|s| commands::mesh(&s, &out)),
         Command::Run { input, out, resume } => {
-            load(&input).and_then(|s| commands::run(&s, &out, resume))
+            load(&input).and_then(|s| commands::run(&s, &out, resume, cli.quiet))
         }
     };
     match result {

@@ -43,6 +43,33 @@ fn epochs(out: &Path) -> Vec<serde_json::Value> {
     e
 }
 
+/// Each MCAP channel's messages as (log time, JSON text), read from a complete file.
+fn mcap_messages(out: &Path) -> std::collections::BTreeMap<String, Vec<(u64, String)>> {
+    let bytes = std::fs::read(out.join("run.mcap")).unwrap();
+    assert!(
+        mcap::Summary::read(&bytes).unwrap().is_some(),
+        "{}: no summary",
+        out.display()
+    );
+    let mut channels = std::collections::BTreeMap::<String, Vec<(u64, String)>>::new();
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        channels
+            .entry(m.channel.topic.clone())
+            .or_default()
+            .push((m.log_time, String::from_utf8(m.data.to_vec()).unwrap()));
+    }
+    // The epoch records carry their wall times, which differ run to run.
+    if let Some(e) = channels.get_mut("/epoch") {
+        for (_, text) in e.iter_mut() {
+            let mut v: serde_json::Value = serde_json::from_str(text).unwrap();
+            v.as_object_mut().unwrap().remove("wall_time_s");
+            *text = v.to_string();
+        }
+    }
+    channels
+}
+
 /// A run killed in the middle of its second epoch and resumed from its checkpoint ends with
 /// the same epochs, bit for bit, as one run straight through; the pocket clearance grows
 /// monotonically with wear time; the checkpoint and worn meshes of each epoch are on disk.
@@ -92,6 +119,14 @@ fn killed_and_resumed_run_matches_uninterrupted() {
     let (a, b) = (epochs(&straight), epochs(&killed));
     assert_eq!(a.len(), 3);
     assert_eq!(a, b, "resumed run differs from the uninterrupted one");
+    // The recording survives the kill: the resumed run.mcap holds the same messages, on every
+    // channel, as the uninterrupted one (the cut epoch's dropped, then recorded again), and is
+    // a complete file; the first Rerun file is kept beside the one the resumed run wrote.
+    let (m_straight, m_killed) = (mcap_messages(&straight), mcap_messages(&killed));
+    assert_eq!(m_straight["/epoch"].len(), 3);
+    assert_eq!(m_straight, m_killed, "resumed recording differs");
+    assert!(killed.join("run.part-to-epoch-001.rrd").is_file());
+    assert!(killed.join("run.rrd").is_file());
     let s = summary(&straight);
     assert!(
         s["life"]["hours"].as_f64().is_some_and(|h| h > 0.0),

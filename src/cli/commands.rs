@@ -4,6 +4,9 @@ use super::Failure;
 use cagewear::dynamics;
 use cagewear::model::Model;
 use cagewear::operating::{self, OperatingGeometry};
+use cagewear::output::Fanout;
+use cagewear::output::progress::Bars;
+use cagewear::output::recorder::{self, Recorder};
 use cagewear::output::stability::Stability;
 use cagewear::output::wear_rates::WearRatesSink;
 use cagewear::quasi_static::{self, Solution};
@@ -234,6 +237,7 @@ pub fn dynamics(
     loaded: &LoadedScenario,
     out: &Path,
     revolutions: Option<f64>,
+    quiet: bool,
 ) -> Result<(), Failure> {
     let model = Model::from_loaded(loaded);
     let run = &loaded.scenario.run;
@@ -259,7 +263,38 @@ pub fn dynamics(
         dynamics::DynamicsError::Surfaces(_) => Failure::input(e),
         _ => Failure::run(e),
     })?;
-    let observed = dynamics::observed::run_observed(&model, &setup, &setup.start, revolutions);
+    let period = dynamics::observed::shaft_period(&setup);
+    let mut recorder = Recorder::create(
+        out,
+        &model,
+        &setup.surfaces.at_rest,
+        &scenario_text,
+        &format!("cagewear-dynamics-{}", std::process::id()),
+        recorder::Start::New,
+    )
+    .map_err(Failure::run)?;
+    recorder.begin_run(recorder::RunInfo {
+        epoch: 0,
+        transient_end: run.transient_revolutions * period,
+        land_clearance_radial: 0.5 * setup.land_clearance,
+    });
+    let mut bars = Bars::new(quiet, None);
+    bars.begin_run(dynamics::observed::longest_run(&model, revolutions), period);
+    let observed = dynamics::observed::run_observed(
+        &model,
+        &setup,
+        &setup.start,
+        revolutions,
+        &mut Fanout {
+            sinks: vec![&mut recorder, &mut bars],
+        },
+    );
+    bars.finish();
+    // The files are closed whether the run ended or failed: what was recorded stays readable.
+    let recorded = recorder
+        .end_run(0.0)
+        .and_then(|()| recorder.finish(&[]))
+        .map_err(Failure::run);
     let dynamics::observed::Observed {
         outcome,
         stats,
@@ -311,7 +346,9 @@ pub fn dynamics(
             );
             say_raw!("{}", wear_table(&wear));
             write_wear_maps(&maps, &out.join("wear_maps.json"))?;
-            say!("wrote {}", out.join("summary.json").display());
+            let mut written = vec![out.join("summary.json"), out.join("wear_maps.json")];
+            written.extend(recorded?);
+            say_written(&written);
             Ok(())
         }
         Err(error) => {
@@ -329,8 +366,15 @@ pub fn dynamics(
             let text =
                 serde_json::to_string_pretty(&failure).map_err(|e| Failure::run(e.to_string()))?;
             write(&out.join("failure.json"), &text)?;
+            let files = match recorded {
+                Ok(files) => files
+                    .iter()
+                    .map(|f| format!(", {}", f.display()))
+                    .collect::<String>(),
+                Err(e) => format!("; the recording failed too: {}", e.message),
+            };
             Err(Failure::run(format!(
-                "{error}\n(wrote {} and {})",
+                "{error}\n(wrote {} and {}{files})",
                 out.join("summary.json").display(),
                 out.join("failure.json").display()
             )))
@@ -490,7 +534,7 @@ fn cage_summary(model: &Model, setup: &dynamics::Setup, s: &Stability) -> serde_
 
 /// `run`: the main job, the wear co-simulation ([`cagewear::cosim`]); with `resume`, from the
 /// checkpoint in `out`.
-pub fn run(loaded: &LoadedScenario, out: &Path, resume: bool) -> Result<(), Failure> {
+pub fn run(loaded: &LoadedScenario, out: &Path, resume: bool, quiet: bool) -> Result<(), Failure> {
     use cagewear::cosim;
     let model = Model::from_loaded(loaded);
     if !resume && out.join("checkpoint.json").exists() {
@@ -509,34 +553,49 @@ pub fn run(loaded: &LoadedScenario, out: &Path, resume: bool) -> Result<(), Fail
     } else {
         cosim::Progress::start(&model).map_err(Failure::input)?
     };
-    say!(
+    let recorder = Recorder::create(
+        out,
+        &model,
+        &progress.surfaces,
+        &scenario_text,
+        &progress.recording_id,
+        if resume {
+            recorder::Start::Resumed(&progress)
+        } else {
+            recorder::Start::New
+        },
+    )
+    .map_err(Failure::run)?;
+    let bars = Bars::new(quiet, Some(u64::from(model.scenario.cosim.max_epochs)));
+    if let Some(r) = progress.records.last() {
+        bars.epoch_done(format!("resumed after epoch {}", r.epoch));
+        for _ in 1..progress.records.len() {
+            bars.epoch_done(String::new());
+        }
+    }
+    bars.println(&format!(
         "{:>5} {:>10} {:>10} {:>12} {:>12} {:>10} {:>8} {:>7}",
-        "epoch",
-        "hours",
-        "revs",
-        "pocket c mm",
-        "land c mm",
-        "depth um",
-        "stable",
-        "wall s"
-    );
-    let mut report = |r: &cosim::EpochRecord| {
-        say!(
-            "{:>5} {:>10.4} {:>10.0} {:>12.4} {:>12.4} {:>10.2} {:>8} {:>7.1}",
-            r.epoch,
-            r.end_hours,
-            r.shaft_revolutions,
-            r.pocket_clearance_max_m * 1e3,
-            r.land_clearance_m * 1e3,
-            1e6 * r.max_pocket_depth_m.max(r.max_land_depth_m),
-            r.stability.stable,
-            r.wall_time_s
-        );
+        "epoch", "hours", "revs", "pocket c mm", "land c mm", "depth um", "stable", "wall s"
+    ));
+    let mut observer = RunObserver {
+        model: &model,
+        recorder,
+        bars,
     };
-    let done = cosim::run(&model, out, progress, &mut report).map_err(|e| match e {
+    let outcome = cosim::run(&model, out, progress, &mut observer);
+    let RunObserver { recorder, bars, .. } = observer;
+    bars.finish();
+    // The files are closed whether the loop ended or failed: what was recorded stays readable.
+    let records = match &outcome {
+        Ok(done) => done.records.clone(),
+        Err(_) => Vec::new(),
+    };
+    let recorded = recorder.finish(&records).map_err(Failure::run);
+    let done = outcome.map_err(|e| match e {
         cosim::CosimError::Surfaces(_) => Failure::input(e),
         _ => Failure::run(e),
     })?;
+    let recorded = recorded?;
     match &done.life {
         Some(l) => say!(
             "cage life: {:.4} h, by the {}{}",
@@ -560,12 +619,89 @@ pub fn run(loaded: &LoadedScenario, out: &Path, resume: bool) -> Result<(), Fail
         ),
         None => say!("instability onset: none"),
     }
-    say!(
-        "wrote {} (and the checkpoint and worn meshes of every epoch)",
-        out.join("summary.json").display()
-    );
-    say!("not done yet: MCAP, Rerun and plot outputs.");
+    let mut written = vec![
+        out.join("summary.json"),
+        out.join("checkpoint.json"),
+        out.join("meshes"),
+    ];
+    written.extend(recorded);
+    say_written(&written);
     Ok(())
+}
+
+/// What the `run` command does with the loop's epochs: record them, show progress.
+struct RunObserver<'a> {
+    model: &'a Model,
+    recorder: Recorder,
+    bars: Bars,
+}
+
+impl cagewear::output::Sink for RunObserver<'_> {
+    fn record(&mut self, sample: &cagewear::output::Sample) {
+        self.recorder.record(sample);
+        self.bars.record(sample);
+    }
+}
+
+impl cagewear::cosim::Observer for RunObserver<'_> {
+    fn fast_loop(
+        &mut self,
+        epoch: u32,
+        setup: &dynamics::Setup,
+        revolutions: f64,
+    ) -> &mut dyn cagewear::output::Sink {
+        let period = dynamics::observed::shaft_period(setup);
+        self.recorder.begin_run(recorder::RunInfo {
+            epoch,
+            transient_end: self.model.scenario.run.transient_revolutions * period,
+            land_clearance_radial: 0.5 * setup.land_clearance,
+        });
+        self.bars.begin_run(
+            dynamics::observed::longest_run(self.model, revolutions),
+            period,
+        );
+        self
+    }
+
+    fn epoch_done(
+        &mut self,
+        model: &Model,
+        progress: &cagewear::cosim::Progress,
+    ) -> Result<(), String> {
+        let Some(r) = progress.records.last() else {
+            return Ok(());
+        };
+        self.recorder
+            .end_run(r.simulated_time_s)
+            .and_then(|()| self.recorder.epoch_done(model, progress))
+            .map_err(|e| e.to_string())?;
+        let depth_um = 1e6 * r.max_pocket_depth_m.max(r.max_land_depth_m);
+        self.bars.println(&format!(
+            "{:>5} {:>10.4} {:>10.0} {:>12.4} {:>12.4} {:>10.2} {:>8} {:>7.1}",
+            r.epoch,
+            r.end_hours,
+            r.shaft_revolutions,
+            r.pocket_clearance_max_m * 1e3,
+            r.land_clearance_m * 1e3,
+            depth_um,
+            r.stability.stable,
+            r.wall_time_s
+        ));
+        self.bars.epoch_done(format!(
+            "{:.4} h worn, pocket clearance {:.4} mm",
+            r.end_hours,
+            r.pocket_clearance_max_m * 1e3
+        ));
+        Ok(())
+    }
+}
+
+/// The closing lines: every file and folder the command wrote.
+fn say_written(paths: &[std::path::PathBuf]) {
+    say!("wrote:");
+    for p in paths {
+        say!("  {}", p.display());
+    }
 }
 
 /// Write a file whole ([`cagewear::output::write_whole`]).

@@ -28,6 +28,7 @@ use crate::dynamics::{DynamicsError, Setup, State};
 use crate::geometry::at_speed::{CageSurfaces, RestSurfaces, SurfacesError};
 use crate::geometry::mesh;
 use crate::model::{Model, OperatingPoint};
+use crate::output::Sink;
 use crate::output::stability::Stability;
 use crate::output::wear_rates::WearRates;
 use rayon::prelude::*;
@@ -66,7 +67,7 @@ pub struct OperatingPointData {
 }
 
 /// What one epoch found, for `summary.json`.
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct EpochRecord {
     pub epoch: u32,
     pub segment: String,
@@ -74,6 +75,8 @@ pub struct EpochRecord {
     pub start_hours: f64,
     pub end_hours: f64,
     pub shaft_revolutions: f64,
+    /// Simulated time of the epoch's fast loop, s.
+    pub simulated_time_s: f64,
     pub wall_time_s: f64,
     /// Diametral clearances at the start of the epoch, at rest, m: pocket (circumferential;
     /// mean and largest over pockets) and land.
@@ -96,7 +99,7 @@ pub struct EpochRecord {
 }
 
 /// The epoch's cage stability figures (a subset of [`Stability`], plain data).
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct StabilityRecord {
     pub stable: bool,
     pub whirl_ratio: f64,
@@ -160,6 +163,8 @@ pub struct Progress {
     pub life: Option<Life>,
     pub instability_onset: Option<Onset>,
     pub finished: bool,
+    /// Ties the run's Rerun files together (a resumed run writes a second file).
+    pub recording_id: String,
 }
 
 /// `summary.json` of a `run`.
@@ -240,17 +245,26 @@ impl Progress {
             life: None,
             instability_onset: None,
             finished: false,
+            recording_id: new_recording_id(),
         })
     }
 }
 
-/// Run (or go on with) the loop, writing checkpoints, meshes and the summary into `out`.
-/// `report` is told about every finished epoch.
+/// What the loop tells its caller (output files, progress, the terminal).
+pub trait Observer {
+    /// The sink for the fast loop of `epoch`, about to run `revolutions` on `setup`.
+    fn fast_loop(&mut self, epoch: u32, setup: &Setup, revolutions: f64) -> &mut dyn Sink;
+    /// The epoch whose record is last in `progress` is done and checkpointed.
+    fn epoch_done(&mut self, model: &Model, progress: &Progress) -> Result<(), String>;
+}
+
+/// Run (or go on with) the loop, writing checkpoints, meshes and the summary into `out`;
+/// `observer` sees every epoch's samples and every finished epoch.
 pub fn run(
     model: &Model,
     out: &Path,
     mut progress: Progress,
-    report: &mut dyn FnMut(&EpochRecord),
+    observer: &mut dyn Observer,
 ) -> Result<Progress, CosimError> {
     let segments = duty_cycle(model);
     let cosim = &model.scenario.cosim;
@@ -277,7 +291,9 @@ pub fn run(
         };
         start.time = 0.0;
         start.wear = crate::dynamics::state::Wear::zero(model.balls.count);
-        let observed = run_observed(model, &setup, &start, model.scenario.run.revolutions);
+        let revolutions = model.scenario.run.revolutions;
+        let sink = observer.fast_loop(epoch, &setup, revolutions);
+        let observed = run_observed(model, &setup, &start, revolutions, sink);
         let (fast_report, end) = observed
             .outcome
             .map_err(|source| CosimError::Dynamics { epoch, source })?;
@@ -375,6 +391,7 @@ pub fn run(
             start_hours,
             end_hours: progress.hours,
             shaft_revolutions: fast_report.shaft_revolutions,
+            simulated_time_s: fast_report.simulated_time_s,
             wall_time_s: wall.elapsed().as_secs_f64(),
             pocket_clearance_mean_m: pocket_mean,
             pocket_clearance_max_m: pocket_max,
@@ -402,13 +419,26 @@ pub fn run(
         detect_onset(model, &mut progress, &record);
         progress.records.push(record);
         check_life(model, &mut progress, d, &heights);
+        // The observer's files first: a run killed between the two repeats this epoch on
+        // resume, and the observer's record of it is dropped then ([`crate::output::mcap`]).
+        observer
+            .epoch_done(model, &progress)
+            .map_err(|reason| CosimError::Io {
+                path: out.display().to_string(),
+                reason,
+            })?;
         checkpoint(model, out, &progress)?;
-        if let Some(r) = progress.records.last() {
-            report(r);
-        }
     }
     checkpoint(model, out, &progress)?;
     Ok(progress)
+}
+
+/// A recording id unique to this run: the start time and the process.
+fn new_recording_id() -> String {
+    let since = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_nanos());
+    format!("cagewear-{since:x}-{:x}", std::process::id())
 }
 
 /// The first stable-to-unstable change, or the first epoch whose mean collision force has grown

@@ -338,7 +338,10 @@ fn sample(equations: &Equations<'_>) -> Sample {
             let r2 = b.position.y * b.position.y + b.position.z * b.position.z;
             let orbital = b.position.cross(&b.velocity).x / r2;
             let spin = (b.angular_velocity - nalgebra::Vector3::new(orbital, 0.0, 0.0)).norm();
+            let q = b.orientation;
             BallSample {
+                position: [b.position.x, b.position.y, b.position.z],
+                orientation: [q.w, q.i, q.j, q.k],
                 inner_load: c.inner.load,
                 outer_load: c.outer.load,
                 inner_contact_angle: c.inner.angle(),
@@ -365,6 +368,12 @@ fn sample(equations: &Equations<'_>) -> Sample {
         balls,
         inner_ring_position: [p.x, p.y, p.z],
         cage_position: [c.position.x, c.position.y, c.position.z],
+        cage_orientation: [
+            c.orientation.w,
+            c.orientation.i,
+            c.orientation.j,
+            c.orientation.k,
+        ],
         cage_velocity: [c.velocity.x, c.velocity.y, c.velocity.z],
         cage_angular_velocity: [
             c.angular_velocity.x,

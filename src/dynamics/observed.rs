@@ -4,10 +4,10 @@
 
 use super::{DynamicsError, RunLength, RunReport, Setup, State, run};
 use crate::model::Model;
-use crate::output::Fanout;
 use crate::output::stability::StabilitySink;
 use crate::output::summary::SummarySink;
 use crate::output::wear_rates::WearRatesSink;
+use crate::output::{Fanout, Sink};
 use crate::wear::map::WearMapSink;
 
 /// The observers of a run and how it ended.
@@ -20,12 +20,35 @@ pub struct Observed {
     pub maps: WearMapSink,
 }
 
+/// The shaft period of the run's operating point, s.
+pub fn shaft_period(setup: &Setup) -> f64 {
+    2.0 * std::f64::consts::PI / setup.params.operating.shaft_speed.abs()
+}
+
+/// The longest a run of `revolutions` can go on (to `run.max_revolutions` when it runs until
+/// the wear rates settle), in shaft revolutions.
+pub fn longest_run(model: &Model, revolutions: f64) -> f64 {
+    let r = &model.scenario.run;
+    if r.until_wear_converged {
+        revolutions.max(r.max_revolutions)
+    } else {
+        revolutions
+    }
+}
+
 /// Run from `start` (its time taken as the run's zero) for `revolutions`, then, when the
 /// scenario's `run.until_wear_converged` says so, one convergence window at a time until every
-/// wear rate has settled or `run.max_revolutions` is reached.
-pub fn run_observed(model: &Model, setup: &Setup, start: &State, revolutions: f64) -> Observed {
+/// wear rate has settled or `run.max_revolutions` is reached. `extra` sees every sample too
+/// (the output files, a progress bar).
+pub fn run_observed(
+    model: &Model,
+    setup: &Setup,
+    start: &State,
+    revolutions: f64,
+    extra: &mut dyn Sink,
+) -> Observed {
     let run_settings = &model.scenario.run;
-    let period = 2.0 * std::f64::consts::PI / setup.params.operating.shaft_speed.abs();
+    let period = shaft_period(setup);
     let length = RunLength {
         revolutions,
         transient_revolutions: run_settings.transient_revolutions,
@@ -57,7 +80,13 @@ pub fn run_observed(model: &Model, setup: &Setup, start: &State, revolutions: f6
     );
     let mut outcome = {
         let mut sinks = Fanout {
-            sinks: vec![&mut stats, &mut stability, &mut wear, &mut maps],
+            sinks: vec![
+                &mut stats,
+                &mut stability,
+                &mut wear,
+                &mut maps,
+                &mut *extra,
+            ],
         };
         run(model, setup, start, &length, &mut sinks)
     };
@@ -76,7 +105,13 @@ pub fn run_observed(model: &Model, setup: &Setup, start: &State, revolutions: f6
             ..length
         };
         let mut sinks = Fanout {
-            sinks: vec![&mut stats, &mut stability, &mut wear, &mut maps],
+            sinks: vec![
+                &mut stats,
+                &mut stability,
+                &mut wear,
+                &mut maps,
+                &mut *extra,
+            ],
         };
         let previous = report.clone();
         outcome =

@@ -1,6 +1,12 @@
 //! Outputs only read: the fast loop hands each time sample to a [`Sink`]; sinks write files or
 //! keep statistics. The dynamics never calls a logger.
 
+pub mod frames;
+pub mod mcap;
+pub mod plots;
+pub mod progress;
+pub mod recorder;
+pub mod rerun;
 pub mod stability;
 pub mod summary;
 pub mod wear_rates;
@@ -18,6 +24,9 @@ pub fn write_whole(path: &std::path::Path, text: &str) -> std::io::Result<()> {
 /// One ball at a sample time. Loads in N, angles in rad, speeds in rad/s and m/s, powers in W.
 #[derive(Debug, Clone, Copy, Default, Serialize)]
 pub struct BallSample {
+    /// Centre (m) and orientation (unit quaternion `[w, x, y, z]`), bearing frame.
+    pub position: [f64; 3],
+    pub orientation: [f64; 4],
     pub inner_load: f64,
     pub outer_load: f64,
     pub inner_contact_angle: f64,
@@ -49,8 +58,10 @@ pub struct Sample {
     pub balls: Vec<BallSample>,
     /// Inner ring centre displacement, m.
     pub inner_ring_position: [f64; 3],
-    /// Cage centre (m), its velocity (m/s) and angular velocity (rad/s), bearing frame.
+    /// Cage centre (m), orientation (unit quaternion `[w, x, y, z]`), velocity (m/s) and
+    /// angular velocity (rad/s), bearing frame.
     pub cage_position: [f64; 3],
+    pub cage_orientation: [f64; 4],
     pub cage_velocity: [f64; 3],
     pub cage_angular_velocity: [f64; 3],
     /// Guide land contact: normal load (N), friction power (W), `int p |v| dA` (N m/s).

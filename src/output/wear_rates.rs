@@ -24,7 +24,7 @@ pub struct WearRatesSink {
 }
 
 /// `wear_rates_m3_s` in `summary.json`: time-averaged volume rates, m^3/s.
-#[derive(Debug, Clone, Serialize, serde::Deserialize, Default, PartialEq)]
+#[derive(Debug, Clone, Serialize, serde::Deserialize, Default, PartialEq, schemars::JsonSchema)]
 pub struct WearRates {
     pub balls: Vec<f64>,
     pub inner_race: f64,
@@ -178,6 +178,7 @@ mod tests {
             balls: Vec::new(),
             inner_ring_position: [0.0; 3],
             cage_position: [0.0; 3],
+            cage_orientation: [1.0, 0.0, 0.0, 0.0],
             cage_velocity: [0.0; 3],
             cage_angular_velocity: [0.0; 3],
             land_load: 0.0,

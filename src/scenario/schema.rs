@@ -447,8 +447,12 @@ impl Default for Run {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Output {
-    /// Time-history samples per shaft revolution (the decimation of the fast loop's output).
+    /// Time-history samples per shaft revolution (the decimation of the fast loop's output:
+    /// the summary statistics and stability metrics are taken over these samples).
     pub samples_per_revolution: u32,
+    /// Of those samples, every n-th is recorded in `run.mcap`, `run.rrd` and the plots (the
+    /// files' decimation; it does not change any statistic).
+    pub record_every_nth_sample: u32,
     pub mcap: bool,
     pub rerun: bool,
     pub plots: bool,
@@ -458,6 +462,7 @@ impl Default for Output {
     fn default() -> Self {
         Self {
             samples_per_revolution: 36,
+            record_every_nth_sample: 2,
             mcap: true,
             rerun: true,
             plots: true,

@@ -665,6 +665,12 @@ fn check_numerics(c: &mut Checker<'_>, s: &Scenario) {
         1,
         10_000,
     );
+    c.count_range(
+        "output.record_every_nth_sample",
+        s.output.record_every_nth_sample,
+        1,
+        10_000,
+    );
 }
 
 fn check_cosim(c: &mut Checker<'_>, s: &Scenario) {

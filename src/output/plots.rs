@@ -1,0 +1,501 @@
+//! PNG plots under `DIR/plots/`: the fast loop's time histories (against simulated time) and,
+//! for a wear run, the epochs' figures against wear time. Each curve's legend gives its mean
+//! and standard deviation (for time histories, over the samples after the start-up transient).
+
+use super::frames::Frame;
+use crate::cosim::EpochRecord;
+use plotters::prelude::*;
+use std::path::{Path, PathBuf};
+
+#[derive(Debug, thiserror::Error)]
+#[error("{path}: {reason}")]
+pub struct PlotError {
+    pub path: String,
+    pub reason: String,
+}
+
+/// One curve.
+pub struct Series {
+    pub label: String,
+    pub points: Vec<(f64, f64)>,
+}
+
+/// Mean and (population) standard deviation of `values`; NaN when empty.
+pub fn mean_std(values: impl Iterator<Item = f64> + Clone) -> (f64, f64) {
+    let n = values.clone().count() as f64;
+    let mean = values.clone().sum::<f64>() / n;
+    let var = values.map(|v| (v - mean) * (v - mean)).sum::<f64>() / n;
+    (mean, var.sqrt())
+}
+
+/// A number to four significant figures, in plain or exponent form as its size suits, without
+/// trailing zeros.
+fn figure(v: f64) -> String {
+    let a = v.abs();
+    if !v.is_finite() || v == 0.0 {
+        return format!("{v}");
+    }
+    if (1e-3..1e5).contains(&a) {
+        let decimals = (3 - a.log10().floor() as i32).max(0) as usize;
+        let text = format!("{v:.decimals$}");
+        if text.contains('.') {
+            text.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            text
+        }
+    } else {
+        format!("{v:.3e}")
+    }
+}
+
+fn register_font() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        // DejaVu Sans is a valid font; a failure here would only lose the labels.
+        let _ = plotters::style::register_font(
+            "sans-serif",
+            FontStyle::Normal,
+            dejavu::sans::regular(),
+        );
+    });
+}
+
+const PALETTE: [RGBColor; 8] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(255, 127, 14),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(23, 190, 207),
+    RGBColor(127, 127, 127),
+];
+
+/// A line plot of `series`, each legend entry "label: mean m, sd s" over the points with
+/// `x >= stats_from`.
+pub fn line_plot(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[Series],
+    stats_from: f64,
+) -> Result<(), PlotError> {
+    register_font();
+    let err = |e: &dyn std::fmt::Display| PlotError {
+        path: path.display().to_string(),
+        reason: e.to_string(),
+    };
+    let points = || {
+        series
+            .iter()
+            .flat_map(|s| s.points.iter())
+            .filter(|p| p.0.is_finite() && p.1.is_finite())
+    };
+    let (x0, x1) = points().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+        (a.min(p.0), b.max(p.0))
+    });
+    let (y0, y1) = points().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+        (a.min(p.1), b.max(p.1))
+    });
+    let widen = |lo: f64, hi: f64| {
+        if !lo.is_finite() {
+            (0.0, 1.0)
+        } else if hi - lo <= 1e-12 * hi.abs().max(lo.abs()).max(f64::MIN_POSITIVE) {
+            let d = 0.05 * lo.abs().max(1e-12);
+            (lo - d, hi + d)
+        } else {
+            let d = 0.05 * (hi - lo);
+            (lo - d, hi + d)
+        }
+    };
+    let (x0, x1) = if x0.is_finite() && x1 > x0 {
+        (x0, x1)
+    } else {
+        widen(x0, x1)
+    };
+    let (y0, y1) = widen(y0, y1);
+    // Headroom for the legend in the upper right.
+    let y1 = y1 + 0.3 * (y1 - y0);
+    let root = BitMapBackend::new(path, (1200, 700)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(&e))?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 26))
+        .margin(15)
+        .x_label_area_size(50)
+        .y_label_area_size(90)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(|e| err(&e))?;
+    chart
+        .configure_mesh()
+        .x_desc(x_label)
+        .y_desc(y_label)
+        .x_label_formatter(&|v| figure(*v))
+        .y_label_formatter(&|v| figure(*v))
+        .label_style(("sans-serif", 16))
+        .axis_desc_style(("sans-serif", 18))
+        .draw()
+        .map_err(|e| err(&e))?;
+    for (k, s) in series.iter().enumerate() {
+        let colour = PALETTE[k % PALETTE.len()];
+        let (mean, sd) = mean_std(s.points.iter().filter(|p| p.0 >= stats_from).map(|p| p.1));
+        chart
+            .draw_series(LineSeries::new(
+                s.points.iter().copied(),
+                colour.stroke_width(2),
+            ))
+            .map_err(|e| err(&e))?
+            .label(format!(
+                "{}: mean {}, sd {}",
+                s.label,
+                figure(mean),
+                figure(sd)
+            ))
+            .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], colour.stroke_width(3)));
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 16))
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()
+        .map_err(|e| err(&e))?;
+    root.present().map_err(|e| err(&e))
+}
+
+/// The cage centre's path in the radial plane, with the land clearance circle it cannot leave.
+fn orbit_plot(
+    path: &Path,
+    frames: &[Frame],
+    stats_from: f64,
+    land_clearance_radial: f64,
+) -> Result<(), PlotError> {
+    register_font();
+    let err = |e: &dyn std::fmt::Display| PlotError {
+        path: path.display().to_string(),
+        reason: e.to_string(),
+    };
+    let um = 1e6;
+    let c = land_clearance_radial * um * 1.1;
+    let root = BitMapBackend::new(path, (800, 800)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(&e))?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption("Cage centre orbit (radial plane)", ("sans-serif", 24))
+        .margin(15)
+        .x_label_area_size(50)
+        .y_label_area_size(70)
+        .build_cartesian_2d(-c..c, -c..c)
+        .map_err(|e| err(&e))?;
+    chart
+        .configure_mesh()
+        .x_desc("y, µm")
+        .y_desc("z, µm")
+        .label_style(("sans-serif", 16))
+        .axis_desc_style(("sans-serif", 18))
+        .draw()
+        .map_err(|e| err(&e))?;
+    let r = land_clearance_radial * um;
+    chart
+        .draw_series(LineSeries::new(
+            (0..=180).map(|k| {
+                let t = 2.0 * std::f64::consts::PI * k as f64 / 180.0;
+                (r * t.cos(), r * t.sin())
+            }),
+            BLACK.stroke_width(1),
+        ))
+        .map_err(|e| err(&e))?
+        .label(format!("radial land clearance {} µm", figure(r)))
+        .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], BLACK));
+    let after: Vec<&Frame> = frames.iter().filter(|f| f.time_s >= stats_from).collect();
+    let (mean, sd) = mean_std(after.iter().map(|f| f.cage.orbit_radius_m * um));
+    let colour = PALETTE[0];
+    chart
+        .draw_series(LineSeries::new(
+            after
+                .iter()
+                .map(|f| (f.cage.position_m[1] * um, f.cage.position_m[2] * um)),
+            colour.stroke_width(1),
+        ))
+        .map_err(|e| err(&e))?
+        .label(format!(
+            "orbit radius: mean {} µm, sd {} µm",
+            figure(mean),
+            figure(sd)
+        ))
+        .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], colour.stroke_width(3)));
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 16))
+        .draw()
+        .map_err(|e| err(&e))?;
+    root.present().map_err(|e| err(&e))
+}
+
+/// The fast loop's plots of one run, into `dir`; returns the files written. `stats_from` is
+/// the end of the start-up transient (s, the frames' clock); `balls` the balls to show.
+pub fn fast_loop_plots(
+    dir: &Path,
+    frames: &[Frame],
+    stats_from: f64,
+    land_clearance_radial: f64,
+) -> Result<Vec<PathBuf>, PlotError> {
+    std::fs::create_dir_all(dir).map_err(|e| PlotError {
+        path: dir.display().to_string(),
+        reason: e.to_string(),
+    })?;
+    let Some(first) = frames.first() else {
+        return Ok(Vec::new());
+    };
+    let z = first.balls.len();
+    // Ball 0 and the ball opposite: under a radial load, the most and the least loaded.
+    let shown: Vec<usize> = if z > 1 { vec![0, z / 2] } else { vec![0] };
+    // Milliseconds read better than seconds for runs of a few hundred revolutions.
+    let t = |f: &Frame| 1e3 * f.time_s;
+    let curve = |label: String, value: &dyn Fn(&Frame) -> f64| Series {
+        label,
+        points: frames.iter().map(|f| (t(f), value(f))).collect(),
+    };
+    let per_ball =
+        |name: &str, inner: &dyn Fn(&Frame, usize) -> f64, outer: &dyn Fn(&Frame, usize) -> f64| {
+            shown
+                .iter()
+                .flat_map(|&j| {
+                    [
+                        curve(format!("ball {j} inner {name}"), &|f| inner(f, j)),
+                        curve(format!("ball {j} outer {name}"), &|f| outer(f, j)),
+                    ]
+                })
+                .collect::<Vec<_>>()
+        };
+    let x = "simulated time, ms";
+    let mut written = Vec::new();
+    let mut plot =
+        |name: &str, title: &str, y: &str, series: Vec<Series>| -> Result<(), PlotError> {
+            let path = dir.join(name);
+            line_plot(&path, title, x, y, &series, 1e3 * stats_from)?;
+            written.push(path);
+            Ok(())
+        };
+    plot(
+        "ball_race_loads.png",
+        "Ball/race contact loads",
+        "load, N",
+        per_ball("load", &|f, j| f.balls[j].inner_load_n, &|f, j| {
+            f.balls[j].outer_load_n
+        }),
+    )?;
+    plot(
+        "contact_angles.png",
+        "Ball/race contact angles",
+        "contact angle, deg",
+        per_ball(
+            "angle",
+            &|f, j| f.balls[j].inner_contact_angle_deg,
+            &|f, j| f.balls[j].outer_contact_angle_deg,
+        ),
+    )?;
+    plot(
+        "slip_speeds.png",
+        "Mean sliding speed over the contact ellipses",
+        "slip speed, m/s",
+        per_ball("slip", &|f, j| f.balls[j].inner_slip_speed_m_s, &|f, j| {
+            f.balls[j].outer_slip_speed_m_s
+        }),
+    )?;
+    plot(
+        "pocket_forces.png",
+        "Ball/pocket collision forces",
+        "force, N",
+        vec![
+            curve("pocket 0".into(), &|f| f.pockets.force_n[0]),
+            curve("largest over pockets".into(), &|f| {
+                f.pockets.force_n.iter().cloned().fold(0.0, f64::max)
+            }),
+        ],
+    )?;
+    plot(
+        "land_force.png",
+        "Cage/guide land contact force",
+        "force, N",
+        vec![curve("land".into(), &|f| f.land.force_n)],
+    )?;
+    plot(
+        "cage_speed_and_whirl.png",
+        "Cage speed and whirl speed of its centre",
+        "speed, rad/s",
+        vec![
+            curve("cage speed".into(), &|f| f.cage.speed_rad_s),
+            curve("whirl speed".into(), &|f| f.cage.whirl_speed_rad_s),
+        ],
+    )?;
+    plot(
+        "power_loss.png",
+        "Friction power loss",
+        "power, W",
+        vec![
+            curve("ball/race".into(), &|f| f.power.ball_race_w),
+            curve("ball/pocket".into(), &|f| f.power.ball_pocket_w),
+            curve("cage/land".into(), &|f| f.power.cage_land_w),
+            curve("total".into(), &|f| f.power.total_w),
+        ],
+    )?;
+    let averaged: Vec<&Frame> = frames
+        .iter()
+        .filter(|f| f.wear_rates.time_averaged.is_some())
+        .collect();
+    let mm3_h = 1e9 * 3600.0;
+    let rate_curve = |label: &str, value: &dyn Fn(&super::frames::WearRateSet) -> f64| Series {
+        label: label.into(),
+        points: averaged
+            .iter()
+            .map(|f| {
+                (
+                    1e3 * f.time_s,
+                    mm3_h * value(f.wear_rates.time_averaged.as_ref().expect("filtered")),
+                )
+            })
+            .collect(),
+    };
+    plot(
+        "wear_rates.png",
+        "Time-averaged wear rates (since the end of the transient)",
+        "wear rate, mm^3/h",
+        vec![
+            rate_curve("balls (sum)", &|w| w.balls_m3_s.iter().sum()),
+            rate_curve("inner race", &|w| w.inner_race_m3_s),
+            rate_curve("outer race", &|w| w.outer_race_m3_s),
+            rate_curve("pockets (sum)", &|w| w.pockets_m3_s.iter().sum()),
+            rate_curve("cage land", &|w| w.cage_land_m3_s),
+        ],
+    )?;
+    let path = dir.join("cage_orbit.png");
+    orbit_plot(&path, frames, stats_from, land_clearance_radial)?;
+    written.push(path);
+    Ok(written)
+}
+
+/// The epochs' figures against wear time, into `dir`; returns the files written.
+pub fn epoch_plots(dir: &Path, records: &[EpochRecord]) -> Result<Vec<PathBuf>, PlotError> {
+    std::fs::create_dir_all(dir).map_err(|e| PlotError {
+        path: dir.display().to_string(),
+        reason: e.to_string(),
+    })?;
+    if records.is_empty() {
+        return Ok(Vec::new());
+    }
+    let curve = |label: &str, value: &dyn Fn(&EpochRecord) -> f64| Series {
+        label: label.into(),
+        points: records.iter().map(|r| (r.start_hours, value(r))).collect(),
+    };
+    let x = "wear time at the epoch's start, h";
+    let mm3_h = 1e9 * 3600.0;
+    let mut written = Vec::new();
+    let mut plot =
+        |name: &str, title: &str, y: &str, series: Vec<Series>| -> Result<(), PlotError> {
+            let path = dir.join(name);
+            line_plot(&path, title, x, y, &series, f64::NEG_INFINITY)?;
+            written.push(path);
+            Ok(())
+        };
+    plot(
+        "clearances_vs_wear_time.png",
+        "Diametral clearances at rest",
+        "clearance, mm",
+        vec![
+            curve("pocket (largest)", &|r| r.pocket_clearance_max_m * 1e3),
+            curve("pocket (mean)", &|r| r.pocket_clearance_mean_m * 1e3),
+            curve("guide land", &|r| r.land_clearance_m * 1e3),
+        ],
+    )?;
+    plot(
+        "wear_rates_vs_wear_time.png",
+        "Settled cage wear rates per epoch",
+        "wear rate, mm^3/h",
+        vec![
+            curve("pockets (sum)", &|r| {
+                r.wear_rates_m3_s.cage_pockets.iter().sum::<f64>() * mm3_h
+            }),
+            curve("cage land", &|r| r.wear_rates_m3_s.cage_land * mm3_h),
+            curve("cage total", &|r| r.wear_rates_m3_s.cage_total * mm3_h),
+        ],
+    )?;
+    plot(
+        "wear_depth_vs_wear_time.png",
+        "Deepest wear",
+        "depth, µm",
+        vec![
+            curve("pocket", &|r| r.max_pocket_depth_m * 1e6),
+            curve("land", &|r| r.max_land_depth_m * 1e6),
+        ],
+    )?;
+    plot(
+        "stability_vs_wear_time.png",
+        "Cage stability: whirl ratio and orbit spread",
+        "ratio",
+        vec![
+            curve("whirl ratio", &|r| r.stability.whirl_ratio),
+            curve("orbit radius sd / mean", &|r| {
+                r.stability.orbit_radius_std_m / r.stability.orbit_radius_mean_m
+            }),
+        ],
+    )?;
+    plot(
+        "collision_forces_vs_wear_time.png",
+        "Pocket collision forces",
+        "force, N",
+        vec![
+            curve("mean", &|r| r.stability.pocket_force_mean_n),
+            curve("peak", &|r| r.stability.pocket_force_peak_n),
+        ],
+    )?;
+    Ok(written)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Four significant figures, plain between 1e-3 and 1e5, trailing zeros dropped.
+    #[test]
+    fn figures() {
+        assert_eq!(figure(161.97221), "162");
+        assert_eq!(figure(1.7197), "1.72");
+        assert_eq!(figure(0.0050001), "0.005");
+        assert_eq!(figure(-2.5), "-2.5");
+        assert_eq!(figure(1234.6), "1235");
+        assert_eq!(figure(3.2061e-11), "3.206e-11");
+        assert_eq!(figure(0.0), "0");
+    }
+
+    /// Mean and standard deviation of 1..=4: 2.5 and sqrt(1.25) (population), to 1e-15.
+    #[test]
+    fn mean_and_deviation() {
+        let (m, s) = mean_std([1.0, 2.0, 3.0, 4.0].into_iter());
+        assert!((m - 2.5).abs() < 1e-15);
+        assert!((s - 1.25f64.sqrt()).abs() < 1e-15);
+    }
+
+    /// A plot is a PNG file (its signature) of the size asked.
+    #[test]
+    fn line_plot_writes_a_png() {
+        let dir = std::env::temp_dir().join(format!("cagewear-plot-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("sine.png");
+        let series = [Series {
+            label: "sine".into(),
+            points: (0..100)
+                .map(|k| (k as f64 * 0.1, (k as f64 * 0.1).sin()))
+                .collect(),
+        }];
+        line_plot(&path, "a sine", "t, s", "y", &series, 0.0).unwrap();
+        let bytes = std::fs::read(&path).unwrap();
+        assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
+        // IHDR: width and height, big-endian, at bytes 16..24.
+        assert_eq!(u32::from_be_bytes(bytes[16..20].try_into().unwrap()), 1200);
+        assert_eq!(u32::from_be_bytes(bytes[20..24].try_into().unwrap()), 700);
+        std::fs::remove_dir_all(&dir).ok();
+    }
+}
