@@ -462,7 +462,7 @@ impl Default for Output {
     fn default() -> Self {
         Self {
             samples_per_revolution: 36,
-            record_every_nth_sample: 2,
+            record_every_nth_sample: 3,
             mcap: true,
             rerun: true,
             plots: true,
