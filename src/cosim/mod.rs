@@ -75,7 +75,8 @@ pub struct EpochRecord {
     pub start_hours: f64,
     pub end_hours: f64,
     pub shaft_revolutions: f64,
-    /// Simulated time of the epoch's fast loop, s.
+    /// Simulated time of the epoch's fast loop, s (0 in checkpoints older than recordings).
+    #[serde(default)]
     pub simulated_time_s: f64,
     pub wall_time_s: f64,
     /// Diametral clearances at the start of the epoch, at rest, m: pocket (circumferential;
@@ -163,7 +164,9 @@ pub struct Progress {
     pub life: Option<Life>,
     pub instability_onset: Option<Onset>,
     pub finished: bool,
-    /// Ties the run's Rerun files together (a resumed run writes a second file).
+    /// Ties the run's Rerun files together (a resumed run writes a second file). A checkpoint
+    /// written before recordings existed gets a new one.
+    #[serde(default = "new_recording_id")]
     pub recording_id: String,
 }
 
