@@ -22,7 +22,7 @@
 use super::state::{BALL_LEN, RING_LEN, State, wear_offset};
 use crate::geometry::at_speed::CageSurfaces;
 use crate::geometry::generate::PocketFrame;
-use crate::geometry::queries::PocketQuery;
+use crate::geometry::queries::{PocketQuery, WallMemory};
 use crate::interfaces::ball_pocket::{self, PocketOutput, PocketSettings};
 use crate::interfaces::ball_race::{
     self, BallMotion, ContactOutput, ContactSettings, Groove, RaceMotion,
@@ -446,6 +446,8 @@ pub struct Equations<'a> {
     scratch: State,
     pub contacts: Vec<BallContacts>,
     pub land: LandOutput,
+    /// What each ball's last pocket query learnt, to skip searches that cannot find a wall.
+    pocket_memory: Vec<WallMemory>,
 }
 
 impl<'a> Equations<'a> {
@@ -455,6 +457,7 @@ impl<'a> Equations<'a> {
             scratch: template.clone(),
             contacts: vec![BallContacts::default(); params.ball_count],
             land: LandOutput::default(),
+            pocket_memory: vec![WallMemory::default(); params.ball_count],
         }
     }
 
@@ -518,11 +521,12 @@ impl super::integrator::OdeSystem for Equations<'_> {
                     });
                 }
             }
-            let pocket = ball_pocket::contact(
+            let pocket = ball_pocket::contact_remembering(
                 &motion,
                 &cage,
                 &p.pocket_frames[j],
                 &p.pocket_queries[j],
+                &mut self.pocket_memory[j],
                 &p.pocket,
             );
             let (f_ring, m_ring) = ci.reaction_on_race(&ball.position, &inner.centre);

@@ -1101,20 +1101,64 @@ impl PocketQuery {
     /// without searching a triangle, when the broad phase shows the ball cannot reach a wall;
     /// empty also for a non-finite centre or radius. No heap allocation.
     pub fn contacts(&self, ball_centre: [f64; 3], ball_radius: f64) -> Contacts {
+        self.search(ball_centre, ball_radius, ball_radius).0
+    }
+
+    /// As [`PocketQuery::contacts`], for the same ball again: `memory` holds what the last call
+    /// learnt, and the search is skipped while the ball cannot have reached a wall since
+    /// ([`WallMemory`]). The result is the same as [`PocketQuery::contacts`]'.
+    pub fn contacts_remembering(
+        &self,
+        memory: &mut WallMemory,
+        ball_centre: [f64; 3],
+        ball_radius: f64,
+    ) -> Contacts {
+        let centre = Vector3::from(ball_centre);
+        let moved = (centre - Vector3::from(memory.centre)).norm();
+        // NaN (a non-finite centre) fails the test and goes to the search, which rejects it.
+        if memory.clear - moved > ball_radius {
+            return Contacts::default();
+        }
+        let (out, clear) = self.search(
+            ball_centre,
+            ball_radius,
+            ball_radius * (1.0 + MEMORY_MARGIN),
+        );
+        *memory = WallMemory {
+            centre: ball_centre,
+            clear,
+        };
+        out
+    }
+
+    /// The contacts, searching each half for its nearest point out to `look` (at least the
+    /// radius), and a lower bound on the distance from the centre to every wall point (the
+    /// nearest found, `look` if none, or the broad phase's bound; 0 when not known).
+    fn search(&self, ball_centre: [f64; 3], ball_radius: f64, look: f64) -> (Contacts, f64) {
         let mut out = Contacts::default();
         if !(ball_centre.iter().all(|x| x.is_finite()) && ball_radius.is_finite()) {
-            return out;
-        }
-        if !self.may_touch(ball_centre, ball_radius) {
-            return out;
+            return (out, 0.0);
         }
         let centre = Vector3::from(ball_centre);
+        let s = self.axis.distance(&centre);
+        // Every triangle is at least `reach_bound` from the axis, so at least
+        // `reach_bound - s` from the centre. A NaN reach is not rejected.
+        let reach = s + ball_radius;
+        if !(reach.is_nan() || reach >= self.reach_bound) {
+            return (out, self.reach_bound - s);
+        }
+        let mut clear = look;
         for h in 0..2 {
-            let (nearest, projections) = self.nearest_in_half(h, &centre, ball_radius);
+            let (nearest, projections) = self.nearest_in_half(h, &centre, look);
             out.projections = out.projections.saturating_add(projections);
             let Some((point, triangle, distance)) = nearest else {
                 continue;
             };
+            clear = clear.min(distance);
+            // Only points within the radius touch (a centre behind a wall is seen from there).
+            if distance >= ball_radius {
+                continue;
+            }
             let face = self.normals[triangle as usize];
             let (normal, penetration) = if distance > 0.0 {
                 let towards = (point - centre) / distance;
@@ -1147,9 +1191,26 @@ impl PocketQuery {
                 out.len = 1;
             }
         }
-        out
+        (out, clear)
     }
 }
+
+/// What a query learnt of the walls around a ball centre, for the next query of the same ball:
+/// every wall point is at least `clear` from `centre` (pocket frame, m). The distance to a set
+/// changes no faster than the point moves (it is 1-Lipschitz), so from a centre moved by `d`
+/// every wall point is at least `clear - d` away; while that exceeds the ball radius the ball
+/// touches nothing, and [`PocketQuery::contacts_remembering`] skips the search (exactly: the
+/// result would be empty). The default knows nothing.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct WallMemory {
+    centre: [f64; 3],
+    clear: f64,
+}
+
+/// How far beyond the ball radius a remembering search looks, as a fraction of the radius (20
+/// um for the reference ball): a ball that clear of the walls is not searched again until it
+/// has moved that far.
+pub const MEMORY_MARGIN: f64 = 0.005;
 
 #[cfg(test)]
 mod tests {
@@ -1421,6 +1482,54 @@ mod tests {
             w
         };
         Vector3::new(r * a.cos(), r * a.sin(), w)
+    }
+
+    /// A remembering query gives exactly what a plain one does, call by call, along random
+    /// walks of ball centres (steps of about a micrometre, as between right-hand sides) in the
+    /// new and the scarred pockets, into and out of contact; and it skips searches on the way.
+    #[test]
+    fn remembering_query_equals_plain_query() {
+        let mut rng = Lcg(99);
+        let mut rngm = Lcg(3);
+        let meshes = [
+            cylindrical_pocket(RC, W_MIN, W_MAX, [96, 16]).unwrap(),
+            scarred_pocket(),
+            imperfect_scar(20e-6, 0.0, &mut rngm),
+        ];
+        for mesh in &meshes {
+            let q =
+                PocketQuery::new(mesh, PocketAxis::for_shape(PocketShape::Cylindrical)).unwrap();
+            let mut memory = WallMemory::default();
+            let (mut skipped, mut touching) = (0, 0);
+            let mut c = Vector3::zeros();
+            for step in 0..20_000 {
+                // From the axis towards the leading wall (+v, where the scars are) until the
+                // ball presses into it, and back; restarted at another axial place.
+                if step % 1000 == 0 {
+                    c = Vector3::new(0.0, 0.0, W_MIN + (W_MAX - W_MIN) * rng.uniform());
+                }
+                let drift = if step % 1000 < 500 { 0.3e-6 } else { -0.3e-6 };
+                let d = Vector3::new(rng.uniform(), rng.uniform(), rng.uniform())
+                    - Vector3::repeat(0.5);
+                c += d * 1e-6 + Vector3::new(0.0, drift, 0.0);
+                let plain = q.contacts(c.into(), RB);
+                let before = memory;
+                let remembered = q.contacts_remembering(&mut memory, c.into(), RB);
+                if before.clear > 0.0 && memory.centre == before.centre {
+                    skipped += 1;
+                }
+                touching += usize::from(!plain.is_empty());
+                assert_eq!(plain.len(), remembered.len(), "step {step}");
+                for (a, b) in plain.iter().zip(remembered.iter()) {
+                    assert_eq!(a.point, b.point);
+                    assert_eq!(a.penetration, b.penetration);
+                    assert_eq!(a.triangle, b.triangle);
+                }
+            }
+            eprintln!("{skipped} of 20000 searches skipped, {touching} calls touching");
+            assert!(skipped > 2000, "{skipped} searches skipped");
+            assert!(touching > 100, "{touching} calls touching");
+        }
     }
 
     /// Every node's bounds (about the axis, and about each focal point) are below the exact

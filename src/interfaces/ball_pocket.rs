@@ -16,7 +16,7 @@ use super::cage_land::Pose;
 use crate::contact::friction::coulomb;
 use crate::contact::hertz::{Curvatures, HertzContact, HertzError};
 use crate::geometry::generate::PocketFrame;
-use crate::geometry::queries::PocketQuery;
+use crate::geometry::queries::{Contacts, PocketQuery, WallMemory};
 use crate::scenario::PocketShape;
 use nalgebra::Vector3;
 
@@ -101,10 +101,38 @@ pub fn contact(
     query: &PocketQuery,
     settings: &PocketSettings,
 ) -> PocketOutput {
+    contact_with(ball, cage, frame, settings, |centre, radius| {
+        query.contacts(centre, radius)
+    })
+}
+
+/// As [`contact`], for the same ball again: `memory` lets the query skip the search while the
+/// ball cannot have reached a wall since the last call ([`WallMemory`]); the same result.
+pub fn contact_remembering(
+    ball: &BallMotion,
+    cage: &Pose,
+    frame: &PocketFrame,
+    query: &PocketQuery,
+    memory: &mut WallMemory,
+    settings: &PocketSettings,
+) -> PocketOutput {
+    contact_with(ball, cage, frame, settings, |centre, radius| {
+        query.contacts_remembering(memory, centre, radius)
+    })
+}
+
+/// The contact, its wall points found by `find(centre in the pocket frame, ball radius)`.
+fn contact_with(
+    ball: &BallMotion,
+    cage: &Pose,
+    frame: &PocketFrame,
+    settings: &PocketSettings,
+    find: impl FnOnce([f64; 3], f64) -> Contacts,
+) -> PocketOutput {
     let in_cage = cage.rotation.transpose() * (ball.position - cage.centre);
     let in_pocket = frame.to_pocket([in_cage.x, in_cage.y, in_cage.z]);
     let mut out = PocketOutput::default();
-    for c in query.contacts(in_pocket, settings.ball_radius).as_slice() {
+    for c in find(in_pocket, settings.ball_radius).as_slice() {
         let n = cage.rotation * Vector3::from(frame.vector_to_cage(c.normal));
         let wall = cage.rotation * Vector3::from(frame.to_cage(c.point));
         let point = cage.centre + wall;
