@@ -254,13 +254,16 @@ pub fn contact_by_face(
         / area;
     // Forces in the race frame (one rotation per vector for the whole contact, none per face),
     // turned into the bearing frame at the end.
+    // The sliding velocity is affine in the point: `v(p) = v0 + w x p`, with the cage's and
+    // the race's motion folded into `v0` and `w` once for the whole contact.
     let cage_centre_r = offset;
-    let cage_velocity_r = to_race * cage.velocity;
     let cage_spin_r = to_race * cage.angular_velocity;
-    let race_velocity_r = to_race * race.velocity;
     let race_spin_r = to_race * race.angular_velocity;
-    let (mut force, mut moment_cage, mut moment_race) =
-        (Vector3::zeros(), Vector3::zeros(), Vector3::zeros());
+    let w = cage_spin_r - race_spin_r;
+    let v0 = to_race * cage.velocity - cage_spin_r.cross(&cage_centre_r) - to_race * race.velocity;
+    // Moments from `sum p x f`: about the race centre `-sum p x f`, about the cage centre
+    // `sum (p - c) x f = sum p x f - c x sum f`.
+    let (mut force, mut moment_at_race_centre) = (Vector3::zeros(), Vector3::zeros());
     let mut out = LandOutput {
         area,
         max_penetration,
@@ -273,9 +276,7 @@ pub fn contact_by_face(
         // Outward from the race axis through the point.
         let radial = Vector3::new(0.0, p.y / rho, p.z / rho);
         let normal_on_cage = if land.inner { radial } else { -radial };
-        let arm = p - cage_centre_r;
-        let v_rel =
-            cage_velocity_r + cage_spin_r.cross(&arm) - race_velocity_r - race_spin_r.cross(&p);
+        let v_rel = v0 + w.cross(&p);
         let normal_speed = v_rel.dot(&normal_on_cage);
         let pressure =
             (settings.foundation_modulus * penetration - damping_per_area * normal_speed).max(0.0);
@@ -286,8 +287,7 @@ pub fn contact_by_face(
         let f = normal_force * normal_on_cage + friction;
         out.load += normal_force;
         force += f;
-        moment_cage += arm.cross(&f);
-        moment_race -= p.cross(&f);
+        moment_at_race_centre += p.cross(&f);
         out.friction_power += -friction.dot(&slip);
         out.pressure_slip_integral += normal_force * slip_speed;
         on_face(i, pressure, slip_speed);
@@ -299,6 +299,8 @@ pub fn contact_by_face(
     } else {
         visit(&mut force_on);
     }
+    let moment_cage = moment_at_race_centre - cage_centre_r.cross(&force);
+    let moment_race = -moment_at_race_centre;
     out.force_on_cage = race.rotation * force;
     out.force_on_race = -out.force_on_cage;
     out.moment_on_cage = race.rotation * moment_cage;
