@@ -78,18 +78,26 @@ pub fn run_observed(
         setup.params.pocket.semi_axes_at_1n,
         transient_end,
     );
-    let mut outcome = {
-        let mut sinks = Fanout {
-            sinks: vec![
-                &mut stats,
-                &mut stability,
-                &mut wear,
-                &mut maps,
-                &mut *extra,
-            ],
+    // One run window (the first, then each convergence window), seen by every sink.
+    let mut run_window = |stats: &mut SummarySink,
+                          stability: &mut StabilitySink,
+                          wear: &mut WearRatesSink,
+                          maps: &mut WearMapSink,
+                          from: &State,
+                          length: &RunLength| {
+        let mut all = Fanout {
+            sinks: vec![stats, stability, wear, maps, &mut *extra],
         };
-        run(model, setup, start, &length, &mut sinks)
+        run(model, setup, from, length, &mut all)
     };
+    let mut outcome = run_window(
+        &mut stats,
+        &mut stability,
+        &mut wear,
+        &mut maps,
+        start,
+        &length,
+    );
     while let Ok((report, end)) = &outcome {
         let done = (end.time - t0) / period;
         if !run_settings.until_wear_converged
@@ -104,18 +112,9 @@ pub fn run_observed(
                 .min(run_settings.max_revolutions - done),
             ..length
         };
-        let mut sinks = Fanout {
-            sinks: vec![
-                &mut stats,
-                &mut stability,
-                &mut wear,
-                &mut maps,
-                &mut *extra,
-            ],
-        };
         let previous = report.clone();
-        outcome =
-            run(model, setup, end, &more, &mut sinks).map(|(r, e)| (previous.followed_by(&r), e));
+        outcome = run_window(&mut stats, &mut stability, &mut wear, &mut maps, end, &more)
+            .map(|(r, e)| (previous.followed_by(&r), e));
     }
     Observed {
         outcome,
