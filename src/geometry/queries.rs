@@ -1077,14 +1077,6 @@ impl PocketQuery {
         self.halves.each_ref().map(|h| h.tris.len())
     }
 
-    /// Whether a ball at `ball_centre` (pocket frame, m) of radius `ball_radius` might reach a
-    /// wall: `false` when `distance(centre, axis) + ball_radius < reach_bound`.
-    pub fn may_touch(&self, ball_centre: [f64; 3], ball_radius: f64) -> bool {
-        let reach = self.axis.distance(&Vector3::from(ball_centre)) + ball_radius;
-        // A NaN reach is not rejected.
-        reach.is_nan() || reach >= self.reach_bound
-    }
-
     /// The point of half `h` nearest `centre` if closer than `max_dist`: (point, original
     /// triangle, distance), and the number of leaves searched.
     fn nearest_in_half(

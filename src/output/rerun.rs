@@ -7,7 +7,7 @@
 //! The fast loop's frames are sent in columns (one chunk per entity per batch), which costs a
 //! fraction of logging them one by one.
 
-use super::frames::Frame;
+use super::frames::{Frame, WearRateSet};
 use crate::geometry::at_speed::RestSurfaces;
 use crate::geometry::generate::pocket_to_cage;
 use crate::geometry::mesh::Mesh;
@@ -266,10 +266,9 @@ impl RerunFile {
             }),
         )?;
         // Time-averaged rates exist only after the transient.
-        let averaged: Vec<Frame> = frames
+        let averaged: Vec<(f64, &WearRateSet)> = frames
             .iter()
-            .filter(|f| f.wear_rates.time_averaged.is_some())
-            .cloned()
+            .filter_map(|f| f.wear_rates.time_averaged.as_ref().map(|w| (f.time_s, w)))
             .collect();
         if averaged.is_empty() {
             return Ok(());
@@ -277,9 +276,9 @@ impl RerunFile {
         self.wear_rates(&averaged)
     }
 
-    fn wear_rates(&self, frames: &[Frame]) -> Result<(), RerunError> {
-        let values = frames.iter().flat_map(|f| {
-            let w = f.wear_rates.time_averaged.as_ref().expect("filtered");
+    /// The time-averaged wear rates at their times, s.
+    fn wear_rates(&self, rates: &[(f64, &WearRateSet)]) -> Result<(), RerunError> {
+        let values = rates.iter().flat_map(|(_, w)| {
             [
                 w.balls_m3_s.iter().sum::<f64>(),
                 w.inner_race_m3_s,
@@ -289,14 +288,14 @@ impl RerunFile {
             ]
         });
         let columns = rerun::Scalars::new(values)
-            .columns(std::iter::repeat_n(5, frames.len()))
+            .columns(std::iter::repeat_n(5, rates.len()))
             .map_err(|e| self.error(&e))?;
         self.rec
             .send_columns(
                 "/plots/wear_rates",
                 [TimeColumn::new_duration_secs(
                     SIM_TIME,
-                    frames.iter().map(|f| f.time_s),
+                    rates.iter().map(|(t, _)| *t),
                 )],
                 columns,
             )
