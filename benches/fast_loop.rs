@@ -1,11 +1,18 @@
 //! Fast-loop throughput on the reference scenario, one thread, and the sensitivity of the
 //! summary means to the integrator tolerances.
 //!
-//! `cargo bench --bench fast_loop [-- REVOLUTIONS]` (default 40) prints right-hand-side
-//! evaluations per second, shaft revolutions per wall-second, steps per revolution, and the
-//! largest relative change of any per-ball mean when every tolerance is tightened tenfold.
+//! `cargo bench --bench fast_loop [-- REVOLUTIONS]` (default 60, the reference run's length,
+//! so the means are over its 50 revolutions after the transient) prints right-hand-side
+//! evaluations per second, shaft revolutions per wall-second, steps per revolution, the
+//! largest relative change of any per-ball mean when every tolerance is tightened tenfold, and
+//! where the right-hand side's time goes (the balls' contacts against the cage's), with the
+//! pockets as made and with every pocket the worn fixture `meshes/reference/worn-pocket.obj`.
 
-use cagewear::dynamics::{self, RunLength, Setup};
+use cagewear::dynamics::integrator::{Integrator, OdeSystem};
+use cagewear::dynamics::{self, Equations, RunLength, Setup, State};
+use cagewear::geometry::queries::WallMemory;
+use cagewear::interfaces::ball_race::BallMotion;
+use cagewear::interfaces::{ball_pocket, ball_race, cage_land};
 use cagewear::model::Model;
 use cagewear::output::summary::{SampleStatistics, SummarySink};
 use std::path::Path;
@@ -56,7 +63,7 @@ fn main() {
     let revolutions: f64 = std::env::args()
         .skip(1)
         .find_map(|a| a.parse().ok())
-        .unwrap_or(40.0);
+        .unwrap_or(60.0);
     let (stats, report, wall) = run(&[], revolutions);
     let s = &report.integrator;
     println!("reference scenario, {revolutions} shaft revolutions, default tolerances, one thread");
@@ -128,5 +135,155 @@ fn main() {
     println!(
         "  change of the ball/race power loss {:.4} %",
         100.0 * power
+    );
+
+    let shares_revolutions = 10.0;
+    cost_shares("pockets as made", &[], shares_revolutions);
+    let worn = Path::new(env!("CARGO_MANIFEST_DIR")).join("meshes/reference/worn-pocket.obj");
+    let worn_pockets = [format!("cage.pocket.mesh={:?}", worn.display().to_string())];
+    let (_, worn_report, worn_wall) = run(&worn_pockets, revolutions);
+    println!(
+        "every pocket the worn fixture: {:.1} rev/s",
+        worn_report.shaft_revolutions / worn_wall
+    );
+    cost_shares("every pocket worn", &worn_pockets, shares_revolutions);
+}
+
+/// The equations, recording the argument of every right-hand-side call from `from` on (to
+/// replay them).
+struct Recorded<'a> {
+    equations: Equations<'a>,
+    from: f64,
+    calls: Vec<(f64, Vec<f64>)>,
+}
+
+impl OdeSystem for Recorded<'_> {
+    type Error = cagewear::dynamics::RhsError;
+    fn dimension(&self) -> usize {
+        self.equations.dimension()
+    }
+    fn derivative(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), Self::Error> {
+        if t >= self.from {
+            self.calls.push((t, y.to_vec()));
+        }
+        self.equations.derivative(t, y, dy)
+    }
+}
+
+/// Seconds to replay every recorded call through `work(state)`, best of three.
+fn replay(calls: &[(f64, Vec<f64>)], template: &State, mut work: impl FnMut(&State)) -> f64 {
+    let mut state = template.clone();
+    (0..3)
+        .map(|_| {
+            let start = Instant::now();
+            for (t, y) in calls {
+                state.unpack(*t, y);
+                work(std::hint::black_box(&state));
+            }
+            start.elapsed().as_secs_f64()
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Where the right-hand side's time goes: `revolutions` revolutions after the transient (the
+/// scenario's) are recorded call by call, then the same calls are replayed through each contact family alone
+/// (the pocket queries in the run's order, with each ball's wall memory, so their searches
+/// are skipped exactly as in the run). Prints each family's share of the whole right-hand
+/// side; "the rest" is the kinematics, the ring and cage equations and the wear rates, less
+/// the kinematics that each family's replay computes again for itself (so it can come out a
+/// little below zero).
+fn cost_shares(label: &str, overrides: &[String], revolutions: f64) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/reference.toml");
+    let loaded = cagewear::scenario::load(&path, overrides).expect("reference scenario");
+    let model = Model::new(&loaded.scenario);
+    let setup = Setup::new(&model, &model.operating).expect("setup");
+    let p = &setup.params;
+    let start = &setup.start;
+    let period = 2.0 * std::f64::consts::PI / model.operating.shaft_speed;
+    let transient = model.scenario.run.transient_revolutions * period;
+    let mut system = Recorded {
+        equations: Equations::new(p, start),
+        from: transient,
+        calls: Vec::new(),
+    };
+    let settings = dynamics::integrator_settings(&model, p.ball_count);
+    let mut integrator = Integrator::new(settings, system.dimension());
+    let mut y = vec![0.0; system.dimension()];
+    start.pack(&mut y);
+    let t_end = transient + revolutions * period;
+    let mut t = 0.0;
+    while t < t_end {
+        integrator
+            .step(&mut system, &mut t, &mut y, t_end)
+            .expect("integration");
+    }
+    let calls = system.calls;
+    let motion = |b: &cagewear::dynamics::state::Ball| BallMotion {
+        position: b.position,
+        velocity: b.velocity,
+        angular_velocity: b.angular_velocity,
+    };
+
+    let mut equations = Equations::new(p, start);
+    let mut dy = vec![0.0; y.len()];
+    let whole = {
+        let mut state_y = vec![0.0; y.len()];
+        replay(&calls, start, |s| {
+            s.pack(&mut state_y);
+            equations.derivative(s.time, &state_y, &mut dy).unwrap();
+        })
+    };
+    // The replay's own cost (unpacking, and packing back for the whole right-hand side).
+    let packing = {
+        let mut state_y = vec![0.0; y.len()];
+        replay(&calls, start, |s| s.pack(&mut state_y))
+    };
+    let nothing = replay(&calls, start, |_| {});
+    let races = replay(&calls, start, |s| {
+        let (inner, outer) = (p.inner_race_motion(s), p.outer_race_motion());
+        for b in &s.balls {
+            let m = motion(b);
+            std::hint::black_box(ball_race::contact(&m, &inner, &p.inner_groove, &p.contact));
+            std::hint::black_box(ball_race::contact(&m, &outer, &p.outer_groove, &p.contact));
+        }
+    });
+    let mut memory = vec![WallMemory::default(); p.ball_count];
+    let pockets = replay(&calls, start, |s| {
+        let cage = p.cage_pose(s);
+        for (j, b) in s.balls.iter().enumerate() {
+            std::hint::black_box(ball_pocket::contact_remembering(
+                &motion(b),
+                &cage,
+                &p.pocket_frames[j],
+                &p.pocket_queries[j],
+                &mut memory[j],
+                &p.pocket,
+            ));
+        }
+    });
+    let land = replay(&calls, start, |s| {
+        std::hint::black_box(cage_land::contact(
+            &p.cage_pose(s),
+            &p.guide_race_pose(s),
+            &p.guide_faces,
+            &p.land,
+            &p.land_settings,
+        ));
+    });
+    let rhs = whole - packing;
+    let share = |x: f64| 100.0 * (x - nothing) / rhs;
+    let (r, q, l) = (share(races), share(pockets), share(land));
+    println!(
+        "where the right-hand side's time goes, {label} ({} calls, {:.2} us each):",
+        calls.len(),
+        1e6 * rhs / calls.len() as f64
+    );
+    println!("  ball/race contacts (the balls)   {r:>5.1} %");
+    println!("  ball/pocket contacts             {q:>5.1} %");
+    println!("  cage/land contact                {l:>5.1} %");
+    println!("  the cage's contacts together     {:>5.1} %", q + l);
+    println!(
+        "  the rest                         {:>5.1} %",
+        100.0 - r - q - l
     );
 }

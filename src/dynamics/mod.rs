@@ -239,7 +239,8 @@ pub fn run(
     Ok((report, end))
 }
 
-fn integrator_settings(model: &Model, balls: usize) -> integrator::Settings {
+/// The fast loop's integrator settings from the scenario, for a system of `balls` balls.
+pub fn integrator_settings(model: &Model, balls: usize) -> integrator::Settings {
     let i = &model.scenario.integrator;
     let absolute_tolerance = state::kinds(balls)
         .into_iter()

@@ -383,8 +383,12 @@ pub enum IntegratorMethod {
 /// The fast loop's adaptive embedded Runge-Kutta integrator. The error of a step is measured
 /// per state component against `absolute + relative * |y|`, with the absolute tolerance of the
 /// component's kind. The defaults were chosen so that tightening all of them tenfold moves no
-/// per-ball mean of the reference run's summary by more than 1 % (measured: 0.2 %, on the
-/// pocket loads; 1e-5 on the others); at them the step is set by stability, not accuracy.
+/// per-ball load, angle, speed or slip mean of the reference run's summary (60 revolutions) by
+/// more than 1 % (`cargo bench --bench fast_loop`, measured: 0.53 %, an outer-race slip speed;
+/// the power loss 0.02 %). The pocket-load means move more, 13 %: they are the statistics of
+/// the cage's chaotic impacts, and any change of the trajectory changes them over a run this
+/// short. At these tolerances the step (about 2.5 us) is set as much by the traction's
+/// stability as by accuracy: ten times looser gives 465 steps a revolution instead of 492.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Integrator {
