@@ -18,10 +18,15 @@ use cagewear::output::summary::{SampleStatistics, SummarySink};
 use std::path::Path;
 use std::time::Instant;
 
-fn run(overrides: &[String], revolutions: f64) -> (SampleStatistics, dynamics::RunReport, f64) {
+/// The reference scenario's model with `overrides` (`--set` forms).
+fn reference(overrides: &[String]) -> Model {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/reference.toml");
     let loaded = cagewear::scenario::load(&path, overrides).expect("reference scenario");
-    let model = Model::new(&loaded.scenario);
+    Model::new(&loaded.scenario)
+}
+
+fn run(overrides: &[String], revolutions: f64) -> (SampleStatistics, dynamics::RunReport, f64) {
+    let model = reference(overrides);
     let setup = Setup::new(&model, &model.operating).expect("setup");
     let transient = 0.25 * revolutions;
     let period = 2.0 * std::f64::consts::PI / model.operating.shaft_speed;
@@ -170,32 +175,37 @@ impl OdeSystem for Recorded<'_> {
     }
 }
 
-/// Seconds to replay every recorded call through `work(state)`, best of three.
-fn replay(calls: &[(f64, Vec<f64>)], template: &State, mut work: impl FnMut(&State)) -> f64 {
-    let mut state = template.clone();
+/// Seconds `work` takes, best of three.
+fn best_of_three(mut work: impl FnMut()) -> f64 {
     (0..3)
         .map(|_| {
             let start = Instant::now();
-            for (t, y) in calls {
-                state.unpack(*t, y);
-                work(std::hint::black_box(&state));
-            }
+            work();
             start.elapsed().as_secs_f64()
         })
         .fold(f64::INFINITY, f64::min)
 }
 
+/// Seconds to replay every recorded call, unpacked, through `work(state)`, best of three.
+fn replay(calls: &[(f64, Vec<f64>)], template: &State, mut work: impl FnMut(&State)) -> f64 {
+    let mut state = template.clone();
+    best_of_three(|| {
+        for (t, y) in calls {
+            state.unpack(*t, y);
+            work(std::hint::black_box(&state));
+        }
+    })
+}
+
 /// Where the right-hand side's time goes: `revolutions` revolutions after the transient (the
-/// scenario's) are recorded call by call, then the same calls are replayed through each contact family alone
-/// (the pocket queries in the run's order, with each ball's wall memory, so their searches
-/// are skipped exactly as in the run). Prints each family's share of the whole right-hand
-/// side; "the rest" is the kinematics, the ring and cage equations and the wear rates, less
-/// the kinematics that each family's replay computes again for itself (so it can come out a
-/// little below zero).
+/// scenario's) are recorded call by call, then the same calls are replayed through each
+/// contact family alone (the pocket queries in the run's order, with each ball's wall memory,
+/// so their searches are skipped exactly as in the run). Prints each family's share of the
+/// whole right-hand side; "the rest" is the unpacking of the state, the kinematics, the ring
+/// and cage equations and the wear rates, less the kinematics that each family's replay
+/// computes again for itself (so it could come out a little below zero).
 fn cost_shares(label: &str, overrides: &[String], revolutions: f64) {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/reference.toml");
-    let loaded = cagewear::scenario::load(&path, overrides).expect("reference scenario");
-    let model = Model::new(&loaded.scenario);
+    let model = reference(overrides);
     let setup = Setup::new(&model, &model.operating).expect("setup");
     let p = &setup.params;
     let start = &setup.start;
@@ -226,18 +236,13 @@ fn cost_shares(label: &str, overrides: &[String], revolutions: f64) {
 
     let mut equations = Equations::new(p, start);
     let mut dy = vec![0.0; y.len()];
-    let whole = {
-        let mut state_y = vec![0.0; y.len()];
-        replay(&calls, start, |s| {
-            s.pack(&mut state_y);
-            equations.derivative(s.time, &state_y, &mut dy).unwrap();
-        })
-    };
-    // The replay's own cost (unpacking, and packing back for the whole right-hand side).
-    let packing = {
-        let mut state_y = vec![0.0; y.len()];
-        replay(&calls, start, |s| s.pack(&mut state_y))
-    };
+    let rhs = best_of_three(|| {
+        for (t, y) in &calls {
+            equations.derivative(*t, y, &mut dy).unwrap();
+        }
+    });
+    // The families' replays unpack each call first; that is the right-hand side's own first
+    // stage, so it stays in "the rest".
     let nothing = replay(&calls, start, |_| {});
     let races = replay(&calls, start, |s| {
         let (inner, outer) = (p.inner_race_motion(s), p.outer_race_motion());
@@ -270,7 +275,6 @@ fn cost_shares(label: &str, overrides: &[String], revolutions: f64) {
             &p.land_settings,
         ));
     });
-    let rhs = whole - packing;
     let share = |x: f64| 100.0 * (x - nothing) / rhs;
     let (r, q, l) = (share(races), share(pockets), share(land));
     println!(
