@@ -14,7 +14,7 @@ use cagewear::geometry::queries::WallMemory;
 use cagewear::interfaces::ball_race::BallMotion;
 use cagewear::interfaces::{ball_pocket, ball_race, cage_land};
 use cagewear::model::Model;
-use cagewear::output::summary::{SampleStatistics, SummarySink};
+use cagewear::observed::summary::{SampleStatistics, SummarySink};
 use std::path::Path;
 use std::time::Instant;
 

@@ -6,9 +6,9 @@
 //! `cargo bench --bench recording [-- REVOLUTIONS]` (default 40)
 
 use cagewear::dynamics::Setup;
-use cagewear::dynamics::observed::{run_observed, shaft_period};
+use cagewear::dynamics::observe::Fanout;
 use cagewear::model::Model;
-use cagewear::output::Fanout;
+use cagewear::observed::{run_observed, shaft_period};
 use cagewear::output::recorder::{Recorder, RunInfo, Start};
 use std::path::Path;
 use std::time::Instant;

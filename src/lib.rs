@@ -53,11 +53,15 @@
 pub mod contact;
 pub mod cosim;
 pub mod dynamics;
+pub mod files;
 pub mod geometry;
 pub mod interfaces;
 pub mod model;
+pub mod observed;
 pub mod operating;
 pub mod output;
 pub mod quasi_static;
 pub mod scenario;
+pub mod stability;
+pub mod statistics;
 pub mod wear;

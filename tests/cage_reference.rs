@@ -2,14 +2,14 @@
 //! form, the pocket contact against the analytic ball-in-cylinder case, and the reference run
 //! with the free 6-DOF cage.
 
+use cagewear::dynamics::observe::Fanout;
 use cagewear::dynamics::{self, RunLength, Setup};
 use cagewear::interfaces::ball_pocket::{self, PocketSettings};
 use cagewear::interfaces::ball_race::BallMotion;
 use cagewear::interfaces::cage_land::Pose;
 use cagewear::model::Model;
-use cagewear::output::Fanout;
-use cagewear::output::stability::StabilitySink;
-use cagewear::output::summary::SummarySink;
+use cagewear::observed::summary::SummarySink;
+use cagewear::stability::StabilitySink;
 use nalgebra::{Matrix3, Vector3};
 use std::path::Path;
 

@@ -1,10 +1,10 @@
 //! The fast loop against references: the quasi-static solution under pure thrust, energy
 //! conservation without friction or damping, and the reference run of 200 revolutions.
 
+use cagewear::dynamics::observe::MemorySink;
 use cagewear::dynamics::{self, Equations, RunLength, Setup, State, integrator};
 use cagewear::model::Model;
-use cagewear::output::MemorySink;
-use cagewear::output::summary::SummarySink;
+use cagewear::observed::summary::SummarySink;
 use std::path::Path;
 
 fn model(overrides: &[&str]) -> Model {

@@ -1,11 +1,11 @@
 //! Wear over a dynamics run: the worn volumes against their rates, the maps against the
 //! volumes, and the proration in K that Archard's law allows.
 
+use cagewear::dynamics::observe::Fanout;
 use cagewear::dynamics::{self, RunLength, Setup};
 use cagewear::model::Model;
-use cagewear::output::Fanout;
-use cagewear::output::wear_rates::WearRatesSink;
 use cagewear::wear::map::{WearMap, WearMapSink};
+use cagewear::wear::rates::WearRatesSink;
 use std::path::Path;
 
 fn model(overrides: &[&str]) -> Model {

@@ -2,16 +2,16 @@
 
 use super::Failure;
 use cagewear::dynamics;
+use cagewear::dynamics::observe::Fanout;
 use cagewear::model::Model;
 use cagewear::operating::{self, OperatingGeometry};
-use cagewear::output::Fanout;
 use cagewear::output::progress::Bars;
 use cagewear::output::recorder::{self, Recorder};
-use cagewear::output::stability::Stability;
-use cagewear::output::wear_rates::WearRatesSink;
 use cagewear::quasi_static::{self, Solution};
 use cagewear::scenario::LoadedScenario;
+use cagewear::stability::Stability;
 use cagewear::wear::map::{WearMap, WearMapSink};
+use cagewear::wear::rates::WearRatesSink;
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -263,7 +263,7 @@ pub fn dynamics(
         dynamics::DynamicsError::Surfaces(_) => Failure::input(e),
         _ => Failure::run(e),
     })?;
-    let period = dynamics::observed::shaft_period(&setup);
+    let period = cagewear::observed::shaft_period(&setup);
     let mut recorder = Recorder::create(
         out,
         &model,
@@ -279,8 +279,8 @@ pub fn dynamics(
         land_clearance_radial: 0.5 * setup.land_clearance,
     });
     let mut bars = Bars::new(quiet, None);
-    bars.begin_run(dynamics::observed::longest_run(&model, revolutions), period);
-    let observed = dynamics::observed::run_observed(
+    bars.begin_run(cagewear::observed::longest_run(&model, revolutions), period);
+    let observed = cagewear::observed::run_observed(
         &model,
         &setup,
         &setup.start,
@@ -295,7 +295,7 @@ pub fn dynamics(
         .end_run(0.0)
         .and_then(|()| recorder.finish(&[]))
         .map_err(Failure::run);
-    let dynamics::observed::Observed {
+    let cagewear::observed::Observed {
         outcome,
         stats,
         stability,
@@ -636,8 +636,8 @@ struct RunObserver<'a> {
     bars: Bars,
 }
 
-impl cagewear::output::Sink for RunObserver<'_> {
-    fn record(&mut self, sample: &cagewear::output::Sample) {
+impl cagewear::dynamics::observe::Sink for RunObserver<'_> {
+    fn record(&mut self, sample: &cagewear::dynamics::observe::Sample) {
         self.recorder.record(sample);
         self.bars.record(sample);
     }
@@ -649,15 +649,15 @@ impl cagewear::cosim::Observer for RunObserver<'_> {
         epoch: u32,
         setup: &dynamics::Setup,
         revolutions: f64,
-    ) -> &mut dyn cagewear::output::Sink {
-        let period = dynamics::observed::shaft_period(setup);
+    ) -> &mut dyn cagewear::dynamics::observe::Sink {
+        let period = cagewear::observed::shaft_period(setup);
         self.recorder.begin_run(recorder::RunInfo {
             epoch,
             transient_end: self.model.scenario.run.transient_revolutions * period,
             land_clearance_radial: 0.5 * setup.land_clearance,
         });
         self.bars.begin_run(
-            dynamics::observed::longest_run(self.model, revolutions),
+            cagewear::observed::longest_run(self.model, revolutions),
             period,
         );
         self
@@ -704,8 +704,8 @@ fn say_written(paths: &[std::path::PathBuf]) {
     }
 }
 
-/// Write a file whole ([`cagewear::output::write_whole`]).
+/// Write a file whole ([`cagewear::files::write_whole`]).
 fn write(path: &Path, text: &str) -> Result<(), Failure> {
-    cagewear::output::write_whole(path, text)
+    cagewear::files::write_whole(path, text)
         .map_err(|e| Failure::run(format!("cannot write {}: {e}", path.display())))
 }

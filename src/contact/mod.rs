@@ -6,3 +6,4 @@ pub mod friction;
 pub mod hertz;
 pub mod quadrature;
 pub mod traction;
+pub mod wear_law;

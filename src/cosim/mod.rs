@@ -14,7 +14,7 @@
 //! criteria are extrapolated from the last epoch's rates, and the summary says so.
 //! **Instability onset**: the first epoch whose cage verdict is unstable after a stable one,
 //! or whose mean pocket collision force exceeds `collision_force_growth_factor` times the
-//! first epoch's ([`crate::output::stability`] documents the verdict).
+//! first epoch's ([`crate::stability`] documents the verdict).
 //! **Checkpoints**: after every epoch, `DIR/checkpoint.json` (the whole loop state, written to a
 //! temporary file and renamed, so a reader never sees half of it), the worn meshes of that
 //! epoch as OBJ, and `DIR/summary.json`. `--resume DIR` goes on from the last complete epoch;
@@ -23,14 +23,15 @@
 pub mod measure;
 pub mod removal;
 
-use crate::dynamics::observed::run_observed;
+use crate::dynamics::observe::Sink;
 use crate::dynamics::{DynamicsError, Setup, State};
 use crate::geometry::at_speed::{CageSurfaces, RestSurfaces, SurfacesError};
 use crate::geometry::mesh;
 use crate::model::{Model, OperatingPoint};
-use crate::output::Sink;
-use crate::output::stability::Stability;
-use crate::output::wear_rates::WearRates;
+use crate::observed::run_observed;
+use crate::stability::Stability;
+use crate::wear::map::{WearMap, WearMapSink};
+use crate::wear::rates::WearRates;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -262,7 +263,9 @@ pub trait Observer {
 }
 
 /// Run (or go on with) the loop, writing checkpoints, meshes and the summary into `out`;
-/// `observer` sees every epoch's samples and every finished epoch.
+/// `observer` sees every epoch's samples and every finished epoch. An epoch's stages, in order:
+/// the fast loop, the clearances, the slow step, the removal, the record, the verdicts
+/// (onset, life), the files.
 pub fn run(
     model: &Model,
     out: &Path,
@@ -271,10 +274,6 @@ pub fn run(
 ) -> Result<Progress, CosimError> {
     let segments = duty_cycle(model);
     let cosim = &model.scenario.cosim;
-    let d = model.balls.diameter;
-    let heights: Vec<f64> = (-4..=4).map(|k| 0.25e-3 * k as f64).collect();
-    // The land's stretches in the cage frame: the cage centred on the ring.
-    let land = model.guide_land();
     while !progress.finished {
         if progress.segment >= segments.len() || progress.epoch >= cosim.max_epochs {
             finish_extrapolated(model, &mut progress);
@@ -282,146 +281,32 @@ pub fn run(
         }
         let epoch = progress.epoch + 1;
         let segment = &segments[progress.segment];
-        let op = operating_point(model, segment);
         let wall = std::time::Instant::now();
-        let setup = Setup::with_surfaces(model, &op, &progress.surfaces)
-            .map_err(|source| CosimError::Dynamics { epoch, source })?;
-        // Continue the motion when the operating point has not changed; restart from the
-        // quasi-static equilibrium when it has. The run's clock and worn volumes start at 0.
-        let mut start = match &progress.last_state {
-            Some((s, state)) if *s == progress.segment => state.clone(),
-            _ => setup.start.clone(),
-        };
-        start.time = 0.0;
-        start.wear = crate::dynamics::state::Wear::zero(model.balls.count);
-        let revolutions = model.scenario.run.revolutions;
-        let sink = observer.fast_loop(epoch, &setup, revolutions);
-        let observed = run_observed(model, &setup, &start, revolutions, sink);
-        let (fast_report, end) = observed
-            .outcome
-            .map_err(|source| CosimError::Dynamics { epoch, source })?;
-        let rates = observed.wear.rates();
-        let converged = observed.wear.convergence().converged;
-        let stability = observed.stability.stability();
-        let map = observed.maps.map();
-
-        // Clearances now (at rest, before this epoch's removal).
-        let pocket_clearances: Vec<f64> = progress
-            .surfaces
-            .pockets
-            .iter()
-            .map(|m| measure::pocket_clearance(m, d, &heights).unwrap_or(f64::NAN))
-            .collect();
-        let pocket_mean = pocket_clearances.iter().sum::<f64>() / pocket_clearances.len() as f64;
-        let pocket_max = pocket_clearances.iter().cloned().fold(f64::NAN, f64::max);
-        let land_clearance = measure::land_clearance(
-            &progress.surfaces.guide,
-            &land.stretches,
-            land.diameter,
-            land.inner,
-        );
-
-        // Depth rates per vertex, and the slow step.
-        let t = map.time.max(f64::MIN_POSITIVE);
-        let pocket_rates: Vec<Vec<f64>> = progress
-            .surfaces
-            .pockets
-            .iter()
-            .zip(&map.pockets)
-            .map(|(m, depths)| {
-                removal::vertex_values(m, &depths.iter().map(|h| h / t).collect::<Vec<_>>())
-            })
-            .collect();
-        let land_rates = removal::vertex_values(
-            &progress.surfaces.guide,
-            &map.land.iter().map(|h| h / t).collect::<Vec<_>>(),
-        );
-        let fastest = |r: &[f64]| r.iter().cloned().fold(0.0, f64::max);
-        let fraction = cosim.max_depth_fraction_of_clearance;
-        let pocket_limit = pocket_rates.iter().map(|r| fastest(r)).fold(0.0, f64::max);
-        let land_limit = fastest(&land_rates);
+        let fast = fast_loop(model, &progress, segment, epoch, observer)?;
+        let clearances = Clearances::measure(model, &progress.surfaces);
+        let depth_rates = DepthRates::new(&progress.surfaces, fast.maps.map());
         let segment_left = (segment.duration_h - progress.segment_hours) * HOUR;
-        let mut dt = segment_left;
-        if pocket_limit > 0.0 {
-            dt = dt.min(fraction * pocket_mean.max(1e-6) / pocket_limit);
-        }
-        if land_limit > 0.0 {
-            dt = dt.min(fraction * land_clearance.max(1e-6) / land_limit);
-        }
-
-        // Remove the material and check the surfaces are still valid.
-        let worn = RestSurfaces {
-            pockets: progress
-                .surfaces
-                .pockets
-                .par_iter()
-                .zip(&pocket_rates)
-                .map(|(m, r)| removal::remove(m, &r.iter().map(|v| v * dt).collect::<Vec<_>>()))
-                .collect(),
-            guide: removal::remove(
-                &progress.surfaces.guide,
-                &land_rates.iter().map(|v| v * dt).collect::<Vec<_>>(),
-            ),
-        };
-        worn.validate(model, "worn", "worn")
-            .map_err(|source| CosimError::Worn { epoch, source })?;
-        for (depths, r) in progress.pocket_depths.iter_mut().zip(&pocket_rates) {
-            depths.iter_mut().zip(r).for_each(|(h, v)| *h += v * dt);
-        }
-        progress
-            .land_depths
-            .iter_mut()
-            .zip(&land_rates)
-            .for_each(|(h, v)| *h += v * dt);
-        progress.cage_worn_volume_m3 += rates.cage_total * dt;
-        progress.balls_worn_volume_m3 += rates.balls.iter().sum::<f64>() * dt;
-        progress.inner_race_worn_volume_m3 += rates.inner_race * dt;
-        progress.outer_race_worn_volume_m3 += rates.outer_race * dt;
+        let dt = slow_step(model, &depth_rates, &clearances, segment_left);
         let start_hours = progress.hours;
-        progress.hours += dt / HOUR;
-        progress.segment_hours += dt / HOUR;
-        progress.surfaces = worn;
-        progress.last_state = Some((progress.segment, end));
-        if progress.segment_hours >= segment.duration_h * (1.0 - 1e-9) {
-            progress.segment += 1;
-            progress.segment_hours = 0.0;
-        }
-        progress.epoch = epoch;
-
+        remove(
+            model,
+            &mut progress,
+            segment,
+            &fast,
+            &depth_rates,
+            dt,
+            epoch,
+        )?;
         let record = EpochRecord {
             epoch,
             segment: segment.name.clone(),
             start_hours,
-            end_hours: progress.hours,
-            shaft_revolutions: fast_report.shaft_revolutions,
-            simulated_time_s: fast_report.simulated_time_s,
             wall_time_s: wall.elapsed().as_secs_f64(),
-            pocket_clearance_mean_m: pocket_mean,
-            pocket_clearance_max_m: pocket_max,
-            land_clearance_m: land_clearance,
-            wear_rates_m3_s: rates,
-            wear_converged: converged,
-            max_pocket_depth_m: progress
-                .pocket_depths
-                .iter()
-                .map(|d| fastest(d))
-                .fold(0.0, f64::max),
-            max_land_depth_m: fastest(&progress.land_depths),
-            min_wall_thickness_m: measure::thinnest_wall(
-                model,
-                &progress.surfaces.pockets,
-                &progress.pocket_depths,
-                &progress.land_depths,
-            ),
-            cage_worn_volume_m3: progress.cage_worn_volume_m3,
-            balls_worn_volume_m3: progress.balls_worn_volume_m3,
-            inner_race_worn_volume_m3: progress.inner_race_worn_volume_m3,
-            outer_race_worn_volume_m3: progress.outer_race_worn_volume_m3,
-            stability: StabilityRecord::from(&stability),
+            ..epoch_record(model, &progress, &fast, &clearances)
         };
         detect_onset(model, &mut progress, &record);
         progress.records.push(record);
-        check_life(model, &mut progress, d, &heights);
+        check_life(model, &mut progress);
         // The observer's files first: a run killed between the two repeats this epoch on
         // resume, and the observer's record of it is dropped then ([`crate::output::mcap`]).
         observer
@@ -434,6 +319,231 @@ pub fn run(
     }
     checkpoint(model, out, &progress)?;
     Ok(progress)
+}
+
+/// What an epoch's fast loop leaves for the slow step.
+struct FastLoop {
+    report: crate::dynamics::RunReport,
+    end: State,
+    rates: WearRates,
+    converged: bool,
+    stability: Stability,
+    maps: WearMapSink,
+}
+
+/// The fast loop of `epoch` at `segment`'s operating point on the current (worn) surfaces:
+/// it continues the last epoch's motion when the operating point has not changed, and
+/// restarts from the quasi-static equilibrium when it has. The run's clock and worn volumes
+/// start at 0.
+fn fast_loop(
+    model: &Model,
+    progress: &Progress,
+    segment: &Segment,
+    epoch: u32,
+    observer: &mut dyn Observer,
+) -> Result<FastLoop, CosimError> {
+    let op = operating_point(model, segment);
+    let setup = Setup::with_surfaces(model, &op, &progress.surfaces)
+        .map_err(|source| CosimError::Dynamics { epoch, source })?;
+    let mut start = match &progress.last_state {
+        Some((s, state)) if *s == progress.segment => state.clone(),
+        _ => setup.start.clone(),
+    };
+    start.time = 0.0;
+    start.wear = crate::dynamics::state::Wear::zero(model.balls.count);
+    let revolutions = model.scenario.run.revolutions;
+    let sink = observer.fast_loop(epoch, &setup, revolutions);
+    let observed = run_observed(model, &setup, &start, revolutions, sink);
+    let (report, end) = observed
+        .outcome
+        .map_err(|source| CosimError::Dynamics { epoch, source })?;
+    Ok(FastLoop {
+        report,
+        end,
+        rates: observed.wear.rates(),
+        converged: observed.wear.convergence().converged,
+        stability: observed.stability.stability(),
+        maps: observed.maps,
+    })
+}
+
+/// The heights (m, along the pocket axis from the pitch circle) at which a pocket's clearance
+/// is measured: the middle 2 mm of the wall, every 0.25 mm.
+fn clearance_heights() -> Vec<f64> {
+    (-4..=4).map(|k| 0.25e-3 * k as f64).collect()
+}
+
+/// The clearances of the cage as it is (at rest, before an epoch's removal), m.
+struct Clearances {
+    pocket_mean: f64,
+    pocket_max: f64,
+    land: f64,
+}
+
+impl Clearances {
+    fn measure(model: &Model, surfaces: &RestSurfaces) -> Self {
+        let heights = clearance_heights();
+        let pockets: Vec<f64> = surfaces
+            .pockets
+            .iter()
+            .map(|m| {
+                measure::pocket_clearance(m, model.balls.diameter, &heights).unwrap_or(f64::NAN)
+            })
+            .collect();
+        // The land's stretches in the cage frame: the cage centred on the ring.
+        let land = model.guide_land();
+        Self {
+            pocket_mean: pockets.iter().sum::<f64>() / pockets.len() as f64,
+            pocket_max: pockets.iter().cloned().fold(f64::NAN, f64::max),
+            land: measure::land_clearance(
+                &surfaces.guide,
+                &land.stretches,
+                land.diameter,
+                land.inner,
+            ),
+        }
+    }
+}
+
+/// Worn-depth rates per vertex (m/s) of every pocket and of the guiding surface, from the fast
+/// loop's per-face map.
+struct DepthRates {
+    pockets: Vec<Vec<f64>>,
+    land: Vec<f64>,
+}
+
+impl DepthRates {
+    fn new(surfaces: &RestSurfaces, map: &WearMap) -> Self {
+        let t = map.time.max(f64::MIN_POSITIVE);
+        Self {
+            pockets: surfaces
+                .pockets
+                .iter()
+                .zip(&map.pockets)
+                .map(|(m, depths)| {
+                    removal::vertex_values(m, &depths.iter().map(|h| h / t).collect::<Vec<_>>())
+                })
+                .collect(),
+            land: removal::vertex_values(
+                &surfaces.guide,
+                &map.land.iter().map(|h| h / t).collect::<Vec<_>>(),
+            ),
+        }
+    }
+}
+
+/// The largest value, 0 for none.
+fn fastest(values: &[f64]) -> f64 {
+    values.iter().cloned().fold(0.0, f64::max)
+}
+
+/// The slow step, s: the rest of the segment, shortened so that no vertex wears deeper than
+/// `max_depth_fraction_of_clearance` of its clearance (pocket vertices of the mean pocket
+/// clearance, land vertices of the land clearance).
+fn slow_step(model: &Model, rates: &DepthRates, clearances: &Clearances, segment_left: f64) -> f64 {
+    let fraction = model.scenario.cosim.max_depth_fraction_of_clearance;
+    let pocket_limit = rates.pockets.iter().map(|r| fastest(r)).fold(0.0, f64::max);
+    let land_limit = fastest(&rates.land);
+    let mut dt = segment_left;
+    if pocket_limit > 0.0 {
+        dt = dt.min(fraction * clearances.pocket_mean.max(1e-6) / pocket_limit);
+    }
+    if land_limit > 0.0 {
+        dt = dt.min(fraction * clearances.land.max(1e-6) / land_limit);
+    }
+    dt
+}
+
+/// Remove `dt` of wear from the surfaces (checking they stay valid), and advance the loop
+/// state: depths, worn volumes, the clock, the segment, the end state, the epoch count.
+fn remove(
+    model: &Model,
+    progress: &mut Progress,
+    segment: &Segment,
+    fast: &FastLoop,
+    rates: &DepthRates,
+    dt: f64,
+    epoch: u32,
+) -> Result<(), CosimError> {
+    let worn = RestSurfaces {
+        pockets: progress
+            .surfaces
+            .pockets
+            .par_iter()
+            .zip(&rates.pockets)
+            .map(|(m, r)| removal::remove(m, &r.iter().map(|v| v * dt).collect::<Vec<_>>()))
+            .collect(),
+        guide: removal::remove(
+            &progress.surfaces.guide,
+            &rates.land.iter().map(|v| v * dt).collect::<Vec<_>>(),
+        ),
+    };
+    worn.validate(model, "worn", "worn")
+        .map_err(|source| CosimError::Worn { epoch, source })?;
+    for (depths, r) in progress.pocket_depths.iter_mut().zip(&rates.pockets) {
+        depths.iter_mut().zip(r).for_each(|(h, v)| *h += v * dt);
+    }
+    progress
+        .land_depths
+        .iter_mut()
+        .zip(&rates.land)
+        .for_each(|(h, v)| *h += v * dt);
+    let volumes = &fast.rates;
+    progress.cage_worn_volume_m3 += volumes.cage_total * dt;
+    progress.balls_worn_volume_m3 += volumes.balls.iter().sum::<f64>() * dt;
+    progress.inner_race_worn_volume_m3 += volumes.inner_race * dt;
+    progress.outer_race_worn_volume_m3 += volumes.outer_race * dt;
+    progress.hours += dt / HOUR;
+    progress.segment_hours += dt / HOUR;
+    progress.surfaces = worn;
+    progress.last_state = Some((progress.segment, fast.end.clone()));
+    if progress.segment_hours >= segment.duration_h * (1.0 - 1e-9) {
+        progress.segment += 1;
+        progress.segment_hours = 0.0;
+    }
+    progress.epoch = epoch;
+    Ok(())
+}
+
+/// The epoch's record from the loop state after its removal (the epoch number, segment, start
+/// and wall time left for the caller).
+fn epoch_record(
+    model: &Model,
+    progress: &Progress,
+    fast: &FastLoop,
+    clearances: &Clearances,
+) -> EpochRecord {
+    EpochRecord {
+        epoch: 0,
+        segment: String::new(),
+        start_hours: 0.0,
+        end_hours: progress.hours,
+        shaft_revolutions: fast.report.shaft_revolutions,
+        simulated_time_s: fast.report.simulated_time_s,
+        wall_time_s: 0.0,
+        pocket_clearance_mean_m: clearances.pocket_mean,
+        pocket_clearance_max_m: clearances.pocket_max,
+        land_clearance_m: clearances.land,
+        wear_rates_m3_s: fast.rates.clone(),
+        wear_converged: fast.converged,
+        max_pocket_depth_m: progress
+            .pocket_depths
+            .iter()
+            .map(|d| fastest(d))
+            .fold(0.0, f64::max),
+        max_land_depth_m: fastest(&progress.land_depths),
+        min_wall_thickness_m: measure::thinnest_wall(
+            model,
+            &progress.surfaces.pockets,
+            &progress.pocket_depths,
+            &progress.land_depths,
+        ),
+        cage_worn_volume_m3: progress.cage_worn_volume_m3,
+        balls_worn_volume_m3: progress.balls_worn_volume_m3,
+        inner_race_worn_volume_m3: progress.inner_race_worn_volume_m3,
+        outer_race_worn_volume_m3: progress.outer_race_worn_volume_m3,
+        stability: StabilityRecord::from(&fast.stability),
+    }
 }
 
 /// A recording id unique to this run: the start time and the process.
@@ -482,8 +592,9 @@ fn detect_onset(model: &Model, progress: &mut Progress, record: &EpochRecord) {
 }
 
 /// Stop at the first life criterion reached; its time interpolated within the epoch.
-fn check_life(model: &Model, progress: &mut Progress, ball_diameter: f64, heights: &[f64]) {
+fn check_life(model: &Model, progress: &mut Progress) {
     let life = &model.scenario.cosim.life;
+    let heights = clearance_heights();
     let Some(last) = progress.records.last() else {
         return;
     };
@@ -491,7 +602,7 @@ fn check_life(model: &Model, progress: &mut Progress, ball_diameter: f64, height
         .surfaces
         .pockets
         .iter()
-        .map(|m| measure::pocket_clearance(m, ball_diameter, heights).unwrap_or(f64::NAN))
+        .map(|m| measure::pocket_clearance(m, model.balls.diameter, &heights).unwrap_or(f64::NAN))
         .fold(f64::NAN, f64::max);
     let depth_now = last.max_pocket_depth_m.max(last.max_land_depth_m);
     let previous_depth = progress
@@ -672,9 +783,9 @@ fn checkpoint(model: &Model, out: &Path, progress: &Progress) -> Result<(), Cosi
     )
 }
 
-/// Write a file whole ([`crate::output::write_whole`]).
+/// Write a file whole ([`crate::files::write_whole`]).
 fn write_atomic(path: &Path, text: &str) -> Result<(), CosimError> {
-    crate::output::write_whole(path, text).map_err(|e| CosimError::Io {
+    crate::files::write_whole(path, text).map_err(|e| CosimError::Io {
         path: path.display().to_string(),
         reason: e.to_string(),
     })

@@ -1,13 +1,15 @@
-//! Equations of motion: the right-hand side the integrator calls. Its stages, in order:
+//! Equations of motion: the right-hand side the integrator calls. [`Equations::derivative`]
+//! lists its stages in order, each a function below that says what it reads and writes:
 //!
-//! 1. **kinematics** `(t, y) => ring, cage and ball motions`: the inner ring's pose and
-//!    velocity (its spin prescribed at the shaft speed), the outer ring's (fixed or turning),
-//!    the cage's pose;
-//! 2. **contacts** `motions => forces`: every ball against both grooves
-//!    ([`crate::interfaces::ball_race`]) and against its pocket
-//!    ([`crate::interfaces::ball_pocket`]), the cage against its guide land
-//!    ([`crate::interfaces::cage_land`]), plus the applied loads on the ring;
-//! 3. **accelerations** `forces => dy/dt`: Newton's law for ball, ring and cage translations;
+//! 1. **kinematics** `state => ring, cage motions`: the inner ring's pose and velocity (its
+//!    spin prescribed at the shaft speed), the outer ring's (fixed or turning), the cage's pose;
+//! 2. **ball/race contacts** `balls, races => contacts[j].inner, .outer`
+//!    ([`crate::interfaces::ball_race`]);
+//! 3. **pocket contacts** `balls, cage => contacts[j].pocket`
+//!    ([`crate::interfaces::ball_pocket`]);
+//! 4. **land contact** `cage, guiding race => land` ([`crate::interfaces::cage_land`]);
+//! 5. **wear rates** `contacts, land => d(worn volumes)/dt` ([`crate::contact::wear_law`]);
+//! 6. **accelerations** `forces => dy/dt`: Newton's law for ball, ring and cage translations;
 //!    Euler's equations for the rotations. A ball's inertia is isotropic, so its Euler equation
 //!    is `J dw/dt = M` in the bearing frame: the gyroscopic moment of the orbiting, spinning
 //!    ball is not added; it is the part of the contact moments that turns `w` with the orbit.
@@ -17,9 +19,12 @@
 //!    `I_d t_y'' = M_y - I_p Omega t_z'`, `I_d t_z'' = M_z + I_p Omega t_y'` (the linearised
 //!    Euler equations of a spinning axisymmetric rotor).
 //!
-//! The last evaluation's contact outputs stay in [`Equations::contacts`] for the sinks.
+//! The derivative is written through [`super::state::Layout`] and the body/ring packers, never
+//! by raw offsets. The last evaluation's contact outputs stay in [`Equations::contacts`] for the
+//! sinks.
 
-use super::state::{BALL_LEN, RING_LEN, State, wear_offset};
+use super::state::{Ball, Cage, Layout, State, Wear, put_body, put_ring};
+use crate::contact::wear_law::{Law, Wearing};
 use crate::geometry::at_speed::CageSurfaces;
 use crate::geometry::generate::PocketFrame;
 use crate::geometry::queries::{PocketQuery, WallMemory};
@@ -30,7 +35,6 @@ use crate::interfaces::ball_race::{
 use crate::interfaces::cage_land::{self, GuideFaces, Land, LandOutput, LandSettings, Pose};
 use crate::model::{Model, OperatingPoint};
 use crate::operating::{self, OperatingGeometry};
-use crate::wear::{Law, Wearing};
 use nalgebra::{Matrix3, Quaternion, Rotation3, UnitQuaternion, Vector3};
 use rayon::prelude::*;
 use std::f64::consts::PI;
@@ -448,6 +452,8 @@ pub struct Equations<'a> {
     pub land: LandOutput,
     /// What each ball's last pocket query learnt, to skip searches that cannot find a wall.
     pocket_memory: Vec<WallMemory>,
+    /// The worn-volume rates of the last evaluation, m^3/s.
+    wear_rates: Wear,
 }
 
 impl<'a> Equations<'a> {
@@ -458,6 +464,7 @@ impl<'a> Equations<'a> {
             contacts: vec![BallContacts::default(); params.ball_count],
             land: LandOutput::default(),
             pocket_memory: vec![WallMemory::default(); params.ball_count],
+            wear_rates: Wear::zero(params.ball_count),
         }
     }
 
@@ -474,160 +481,286 @@ impl super::integrator::OdeSystem for Equations<'_> {
         super::state::dimension(self.params.ball_count)
     }
 
+    /// The stages in order; each reads only what the ones before it wrote.
     fn derivative(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), RhsError> {
         let p = self.params;
         self.scratch.unpack(t, y);
         let state = &self.scratch;
+        let layout = Layout::new(p.ball_count);
 
-        // 1. kinematics
-        let inner = p.inner_race_motion(state);
-        let outer = p.outer_race_motion();
-        let cage = p.cage_pose(state);
-        let (mut ring_force, mut ring_moment) = p.applied_loads(t);
-        let (mut cage_force, mut cage_moment) = (Vector3::zeros(), Vector3::zeros());
+        let motions = kinematics(p, state);
+        ball_race_contacts(p, state, &motions, &mut self.contacts)?;
+        pocket_contacts(
+            p,
+            state,
+            &motions.cage,
+            &mut self.pocket_memory,
+            &mut self.contacts,
+        );
+        self.land = land_contact(p, &motions);
+        wear_rates(p, &self.contacts, &self.land, &mut self.wear_rates);
 
-        for (j, ball) in state.balls.iter().enumerate() {
-            let pos = &ball.position;
-            if !(pos.x.is_finite() && pos.y.is_finite() && pos.z.is_finite()) {
-                return Err(RhsError::NotFinite {
+        for (j, (ball, contacts)) in state.balls.iter().zip(&self.contacts).enumerate() {
+            ball_acceleration(p, ball, contacts, &mut dy[layout.ball(j)]);
+        }
+        ring_acceleration(
+            p,
+            state,
+            &motions.inner,
+            &self.contacts,
+            &self.land,
+            &mut dy[layout.ring()],
+        );
+        cage_acceleration(
+            p,
+            &state.cage,
+            &motions.cage,
+            &self.contacts,
+            &self.land,
+            &mut dy[layout.cage()],
+        );
+        self.wear_rates.pack(&mut dy[layout.wear()]);
+        Ok(())
+    }
+}
+
+/// The motions of the rings and the cage at one instant (stage 1's output).
+struct Motions {
+    inner: RaceMotion,
+    outer: RaceMotion,
+    cage: Pose,
+    /// The race the cage rides on.
+    guide_race: Pose,
+}
+
+/// Stage 1, kinematics: `state => ring and cage motions`. The inner ring's pose and velocity
+/// (its spin prescribed at the shaft speed), the outer ring's (fixed or turning), the cage's
+/// pose, and the guiding race's.
+fn kinematics(p: &Params, state: &State) -> Motions {
+    Motions {
+        inner: p.inner_race_motion(state),
+        outer: p.outer_race_motion(),
+        cage: p.cage_pose(state),
+        guide_race: p.guide_race_pose(state),
+    }
+}
+
+/// Stage 2, ball/race contacts: `ball states, race motions => contacts[j].inner, .outer`
+/// ([`crate::interfaces::ball_race`]). Fails when a ball is not finite or has left its groove
+/// (an approach past [`Params::approach_limit`] is no Hertz contact).
+fn ball_race_contacts(
+    p: &Params,
+    state: &State,
+    motions: &Motions,
+    contacts: &mut [BallContacts],
+) -> Result<(), RhsError> {
+    let t = state.time;
+    for (j, (ball, out)) in state.balls.iter().zip(contacts.iter_mut()).enumerate() {
+        let pos = &ball.position;
+        if !(pos.x.is_finite() && pos.y.is_finite() && pos.z.is_finite()) {
+            return Err(RhsError::NotFinite {
+                ball: j,
+                time: t,
+                x: pos.x,
+                y: pos.y,
+                z: pos.z,
+            });
+        }
+        let motion = ball_motion(ball);
+        let ci = ball_race::contact(&motion, &motions.inner, &p.inner_groove, &p.contact)
+            .unwrap_or_default();
+        let co = ball_race::contact(&motion, &motions.outer, &p.outer_groove, &p.contact)
+            .unwrap_or_default();
+        for (c, race) in [(&ci, "inner"), (&co, "outer")] {
+            if c.approach > p.approach_limit {
+                return Err(RhsError::BallLeftGroove {
                     ball: j,
                     time: t,
+                    race,
+                    approach_m: c.approach,
+                    limit_m: p.approach_limit,
                     x: pos.x,
                     y: pos.y,
                     z: pos.z,
                 });
             }
-            let motion = BallMotion {
-                position: ball.position,
-                velocity: ball.velocity,
-                angular_velocity: ball.angular_velocity,
-            };
-            // 2. contacts
-            let ci = ball_race::contact(&motion, &inner, &p.inner_groove, &p.contact)
-                .unwrap_or_default();
-            let co = ball_race::contact(&motion, &outer, &p.outer_groove, &p.contact)
-                .unwrap_or_default();
-            for (c, race) in [(&ci, "inner"), (&co, "outer")] {
-                if c.approach > p.approach_limit {
-                    return Err(RhsError::BallLeftGroove {
-                        ball: j,
-                        time: t,
-                        race,
-                        approach_m: c.approach,
-                        limit_m: p.approach_limit,
-                        x: pos.x,
-                        y: pos.y,
-                        z: pos.z,
-                    });
-                }
-            }
-            let pocket = ball_pocket::contact_remembering(
-                &motion,
-                &cage,
-                &p.pocket_frames[j],
-                &p.pocket_queries[j],
-                &mut self.pocket_memory[j],
-                &p.pocket,
-            );
-            let (f_ring, m_ring) = ci.reaction_on_race(&ball.position, &inner.centre);
-            ring_force += f_ring;
-            ring_moment += m_ring;
-            cage_force += pocket.force_on_cage;
-            cage_moment += pocket.moment_on_cage;
-
-            // 3. accelerations
-            let force = ci.force_on_ball + co.force_on_ball + pocket.force_on_ball;
-            let moment = ci.moment_on_ball + co.moment_on_ball + pocket.moment_on_ball;
-            let d = &mut dy[j * BALL_LEN..(j + 1) * BALL_LEN];
-            d[0..3].copy_from_slice(ball.velocity.as_slice());
-            d[3..6].copy_from_slice((force / p.ball_mass).as_slice());
-            d[6..10].copy_from_slice(&quaternion_rate(&ball.orientation, &ball.angular_velocity));
-            d[10..13].copy_from_slice((moment / p.ball_inertia).as_slice());
-            self.contacts[j] = BallContacts {
-                inner: ci,
-                outer: co,
-                pocket,
-            };
         }
+        out.inner = ci;
+        out.outer = co;
+    }
+    Ok(())
+}
 
-        // 2. the cage on its land
-        let race = p.guide_race_pose(state);
-        let land = cage_land::contact(&cage, &race, &p.guide_faces, &p.land, &p.land_settings);
-        cage_force += land.force_on_cage;
-        cage_moment += land.moment_on_cage;
-        if p.land.inner {
-            ring_force += land.force_on_race;
-            ring_moment += land.moment_on_race;
-        }
-        self.land = land;
-
-        // 3. wear rates: each body of each contact with its own K/H.
-        let w = &p.wear;
-        let z = p.ball_count;
-        let d = &mut dy[wear_offset(z)..];
-        let (mut inner_race, mut outer_race) = (0.0, 0.0);
-        for (j, c) in self.contacts.iter().enumerate() {
-            let (si, so) = (
-                w.ball_race
-                    .severity(c.inner.load, c.inner.pressure_slip_integral),
-                w.ball_race
-                    .severity(c.outer.load, c.outer.pressure_slip_integral),
-            );
-            let sp = w
-                .ball_pocket
-                .severity(c.pocket.load, c.pocket.pressure_slip_integral);
-            d[j] = w.ball.coefficient_over_hardness * (si + so + sp);
-            inner_race += w.inner_race.coefficient_over_hardness * si;
-            outer_race += w.outer_race.coefficient_over_hardness * so;
-            d[z + 2 + j] = w.cage.coefficient_over_hardness * sp;
-        }
-        let land_severity = w.cage_land.severity(land.load, land.pressure_slip_integral);
-        if p.land.inner {
-            inner_race += w.inner_race.coefficient_over_hardness * land_severity;
-        } else {
-            outer_race += w.outer_race.coefficient_over_hardness * land_severity;
-        }
-        d[z] = inner_race;
-        d[z + 1] = outer_race;
-        d[2 * z + 2] = w.cage.coefficient_over_hardness * land_severity;
-
-        let r = &state.inner_ring;
-        let d = &mut dy[p.ball_count * BALL_LEN..];
-        d[0..3].copy_from_slice(r.velocity.as_slice());
-        d[3..6].copy_from_slice((ring_force / p.ring_mass).as_slice());
-        if p.tilt_free {
-            let spin = p.operating.shaft_speed * p.ring_polar_inertia;
-            d[6] = r.tilt_rate[0];
-            d[7] = r.tilt_rate[1];
-            d[8] = (ring_moment.y - spin * r.tilt_rate[1]) / p.ring_diametral_inertia;
-            d[9] = (ring_moment.z + spin * r.tilt_rate[0]) / p.ring_diametral_inertia;
-        } else {
-            d[6..10].fill(0.0);
-        }
-
-        // 3. the cage: Newton, and Euler in cage axes.
-        let c = &state.cage;
-        let d = &mut dy[p.ball_count * BALL_LEN + RING_LEN..];
-        d[0..3].copy_from_slice(c.velocity.as_slice());
-        d[3..6].copy_from_slice((cage_force / p.cage_mass).as_slice());
-        d[6..10].copy_from_slice(&quaternion_rate(&c.orientation, &c.angular_velocity));
-        let to_cage = cage.rotation.transpose();
-        let w_cage = to_cage * c.angular_velocity;
-        let inertia = Vector3::new(
-            p.cage_axial_inertia,
-            p.cage_diametral_inertia,
-            p.cage_diametral_inertia,
+/// Stage 3, pocket contacts: `ball states, cage pose => contacts[j].pocket`
+/// ([`crate::interfaces::ball_pocket`]); each ball's `memory` lets its query skip a search
+/// that cannot find a wall.
+fn pocket_contacts(
+    p: &Params,
+    state: &State,
+    cage: &Pose,
+    memory: &mut [WallMemory],
+    contacts: &mut [BallContacts],
+) {
+    for (j, ball) in state.balls.iter().enumerate() {
+        contacts[j].pocket = ball_pocket::contact_remembering(
+            &ball_motion(ball),
+            cage,
+            &p.pocket_frames[j],
+            &p.pocket_queries[j],
+            &mut memory[j],
+            &p.pocket,
         );
-        let h = inertia.component_mul(&w_cage);
-        let w_dot = (to_cage * cage_moment - w_cage.cross(&h)).component_div(&inertia);
-        d[10..13].copy_from_slice((cage.rotation * w_dot).as_slice());
-        Ok(())
+    }
+}
+
+/// Stage 4, land contact: `cage pose, guiding race => land forces`
+/// ([`crate::interfaces::cage_land`]).
+fn land_contact(p: &Params, motions: &Motions) -> LandOutput {
+    cage_land::contact(
+        &motions.cage,
+        &motions.guide_race,
+        &p.guide_faces,
+        &p.land,
+        &p.land_settings,
+    )
+}
+
+/// Stage 5, wear rates: `contacts, land => worn-volume rates` (m^3/s), each body of each
+/// contact with its own `K/H` ([`crate::contact::wear_law`]). The races wear at their grooves and,
+/// the guiding one, at its land; the cage at its pockets and its guiding surface.
+fn wear_rates(p: &Params, contacts: &[BallContacts], land: &LandOutput, rates: &mut Wear) {
+    let w = &p.wear;
+    let (mut inner_race, mut outer_race) = (0.0, 0.0);
+    for (j, c) in contacts.iter().enumerate() {
+        let (si, so) = (
+            w.ball_race
+                .severity(c.inner.load, c.inner.pressure_slip_integral),
+            w.ball_race
+                .severity(c.outer.load, c.outer.pressure_slip_integral),
+        );
+        let sp = w
+            .ball_pocket
+            .severity(c.pocket.load, c.pocket.pressure_slip_integral);
+        rates.balls[j] = w.ball.coefficient_over_hardness * (si + so + sp);
+        inner_race += w.inner_race.coefficient_over_hardness * si;
+        outer_race += w.outer_race.coefficient_over_hardness * so;
+        rates.pockets[j] = w.cage.coefficient_over_hardness * sp;
+    }
+    let land_severity = w.cage_land.severity(land.load, land.pressure_slip_integral);
+    if p.land.inner {
+        inner_race += w.inner_race.coefficient_over_hardness * land_severity;
+    } else {
+        outer_race += w.outer_race.coefficient_over_hardness * land_severity;
+    }
+    rates.inner_race = inner_race;
+    rates.outer_race = outer_race;
+    rates.cage_land = w.cage.coefficient_over_hardness * land_severity;
+}
+
+/// Stage 6a, a ball's accelerations: `its contacts => d(ball)/dt` (its chunk of the
+/// derivative). Newton for the centre; `J dw/dt = M` for the rotation, the inertia being
+/// isotropic (the gyroscopic moment is part of the contact moments, see the module doc).
+fn ball_acceleration(p: &Params, ball: &Ball, c: &BallContacts, d: &mut [f64]) {
+    let force = c.inner.force_on_ball + c.outer.force_on_ball + c.pocket.force_on_ball;
+    let moment = c.inner.moment_on_ball + c.outer.moment_on_ball + c.pocket.moment_on_ball;
+    put_body(
+        d,
+        &ball.velocity,
+        &(force / p.ball_mass),
+        &quaternion_rate(&ball.orientation, &ball.angular_velocity),
+        &(moment / p.ball_inertia),
+    );
+}
+
+/// Stage 6b, the inner ring's accelerations: `applied loads, inner contacts, land => d(ring)/dt`
+/// (its chunk). Newton for the translation; for a free tilt, the linearised Euler equations of
+/// the spinning rotor, `I_d t_y'' = M_y - I_p Omega t_z'`, `I_d t_z'' = M_z + I_p Omega t_y'`.
+fn ring_acceleration(
+    p: &Params,
+    state: &State,
+    inner: &RaceMotion,
+    contacts: &[BallContacts],
+    land: &LandOutput,
+    d: &mut [f64],
+) {
+    let (mut force, mut moment) = p.applied_loads(state.time);
+    for (ball, c) in state.balls.iter().zip(contacts) {
+        let (f, m) = c.inner.reaction_on_race(&ball.position, &inner.centre);
+        force += f;
+        moment += m;
+    }
+    if p.land.inner {
+        force += land.force_on_race;
+        moment += land.moment_on_race;
+    }
+    let r = &state.inner_ring;
+    let (tilt_rate, tilt_acceleration) = if p.tilt_free {
+        let spin = p.operating.shaft_speed * p.ring_polar_inertia;
+        (
+            r.tilt_rate,
+            [
+                (moment.y - spin * r.tilt_rate[1]) / p.ring_diametral_inertia,
+                (moment.z + spin * r.tilt_rate[0]) / p.ring_diametral_inertia,
+            ],
+        )
+    } else {
+        ([0.0; 2], [0.0; 2])
+    };
+    put_ring(
+        d,
+        &r.velocity,
+        &(force / p.ring_mass),
+        &tilt_rate,
+        &tilt_acceleration,
+    );
+}
+
+/// Stage 6c, the cage's accelerations: `pocket and land forces => d(cage)/dt` (its chunk).
+/// Newton for the centre; Euler in cage axes for the axisymmetric cage,
+/// `I dw_c/dt + w_c x (I w_c) = M_c`, `I = diag(I_a, I_d, I_d)`.
+fn cage_acceleration(
+    p: &Params,
+    c: &Cage,
+    pose: &Pose,
+    contacts: &[BallContacts],
+    land: &LandOutput,
+    d: &mut [f64],
+) {
+    let (mut force, mut moment) = (Vector3::zeros(), Vector3::zeros());
+    for contact in contacts {
+        force += contact.pocket.force_on_cage;
+        moment += contact.pocket.moment_on_cage;
+    }
+    force += land.force_on_cage;
+    moment += land.moment_on_cage;
+    let to_cage = pose.rotation.transpose();
+    let w_cage = to_cage * c.angular_velocity;
+    let inertia = Vector3::new(
+        p.cage_axial_inertia,
+        p.cage_diametral_inertia,
+        p.cage_diametral_inertia,
+    );
+    let h = inertia.component_mul(&w_cage);
+    let w_dot = (to_cage * moment - w_cage.cross(&h)).component_div(&inertia);
+    put_body(
+        d,
+        &c.velocity,
+        &(force / p.cage_mass),
+        &quaternion_rate(&c.orientation, &c.angular_velocity),
+        &(pose.rotation * w_dot),
+    );
+}
+
+fn ball_motion(ball: &Ball) -> BallMotion {
+    BallMotion {
+        position: ball.position,
+        velocity: ball.velocity,
+        angular_velocity: ball.angular_velocity,
     }
 }
 
 /// `q' = (1/2) (0, w) q` for a unit quaternion `q` (body to bearing) and the angular velocity
-/// `w` in the bearing frame; `(w, i, j, k)`.
-fn quaternion_rate(q: &Quaternion<f64>, w: &Vector3<f64>) -> [f64; 4] {
-    let q_dot = Quaternion::from_imag(*w) * q * 0.5;
-    [q_dot.w, q_dot.i, q_dot.j, q_dot.k]
+/// `w` in the bearing frame.
+fn quaternion_rate(q: &Quaternion<f64>, w: &Vector3<f64>) -> Quaternion<f64> {
+    Quaternion::from_imag(*w) * q * 0.5
 }

@@ -7,19 +7,19 @@
 
 pub mod equations;
 pub mod integrator;
-pub mod observed;
+pub mod observe;
 pub mod state;
 
 use crate::geometry::at_speed::{CageSurfaces, RestSurfaces};
 use crate::model::{Model, OperatingPoint};
 use crate::operating::OperatingGeometry;
-use crate::output::{BallSample, Sample, Sink, StepEvent};
 use crate::quasi_static::{self, QuasiStaticError};
 pub use equations::{Equations, Params, RhsError};
 use integrator::{Integrator, IntegratorError, OdeSystem};
+use observe::{BallSample, Sample, Sink, StepEvent};
 use serde::Serialize;
 pub use state::State;
-use state::{BALL_LEN, Kind};
+use state::{BALL_LEN, Kind, Layout};
 
 #[derive(Debug, thiserror::Error)]
 pub enum DynamicsError {
@@ -269,14 +269,10 @@ pub fn integrator_settings(model: &Model, balls: usize) -> integrator::Settings 
 /// its tolerance). Renormalises when a norm has drifted by more than 1e-9, and says whether it
 /// did (the integrator must then drop its first-same-as-last derivative).
 fn renormalise_quaternions(y: &mut [f64], balls: usize) -> bool {
+    let layout = Layout::new(balls);
     let mut changed = false;
-    let (ball_part, rest) = y.split_at_mut(balls * BALL_LEN);
-    let cage = &mut rest[state::RING_LEN..state::RING_LEN + BALL_LEN];
-    let bodies = ball_part
-        .chunks_exact_mut(BALL_LEN)
-        .chain(std::iter::once(cage));
-    for chunk in bodies {
-        let q = &mut chunk[6..10];
+    for body in (0..balls).map(|j| layout.ball(j)).chain([layout.cage()]) {
+        let q = &mut y[body][state::body::ORIENTATION];
         let norm = q.iter().map(|v| v * v).sum::<f64>().sqrt();
         if norm > 0.0 && (norm - 1.0).abs() > 1e-9 {
             q.iter_mut().for_each(|v| *v /= norm);

@@ -4,6 +4,7 @@
 use crate::quasi_static::{self, Solution};
 use nalgebra::{Quaternion, Vector3};
 use serde::{Deserialize, Serialize};
+use std::ops::Range;
 
 /// One ball: 6 degrees of freedom.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -71,7 +72,9 @@ impl Wear {
         2 * balls + 3
     }
 
-    fn pack(&self, y: &mut [f64]) {
+    /// Write into `y` in packing order: balls, the two races, pockets, the land. The only
+    /// place that knows this order (with [`Wear::unpack`] and [`Wear::names`]).
+    pub fn pack(&self, y: &mut [f64]) {
         let z = self.balls.len();
         y[..z].copy_from_slice(&self.balls);
         y[z] = self.inner_race;
@@ -95,6 +98,23 @@ impl Wear {
         self.pack(&mut y);
         y
     }
+
+    /// The volumes (or rates) `values` of [`Wear::values`], for `balls` balls.
+    pub fn from_values(balls: usize, values: &[f64]) -> Self {
+        let mut wear = Self::zero(balls);
+        wear.unpack(values);
+        wear
+    }
+
+    /// What each number of [`Wear::values`] is, in packing order.
+    pub fn names(balls: usize) -> Vec<String> {
+        let mut names: Vec<String> = (0..balls).map(|j| format!("ball {j}")).collect();
+        names.push("inner race".to_string());
+        names.push("outer race".to_string());
+        names.extend((0..balls).map(|j| format!("pocket {j}")));
+        names.push("cage land".to_string());
+        names
+    }
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -114,6 +134,63 @@ pub const RING_LEN: usize = 10;
 /// The cage: as a ball.
 pub const CAGE_LEN: usize = 13;
 
+/// Where a rigid body's (ball's or cage's) numbers lie in its `BALL_LEN` chunk.
+pub mod body {
+    use std::ops::Range;
+    pub const POSITION: Range<usize> = 0..3;
+    pub const VELOCITY: Range<usize> = 3..6;
+    /// Unit quaternion `(w, i, j, k)`.
+    pub const ORIENTATION: Range<usize> = 6..10;
+    pub const ANGULAR_VELOCITY: Range<usize> = 10..13;
+}
+
+/// Where the inner ring's numbers lie in its `RING_LEN` chunk.
+pub mod ring {
+    use std::ops::Range;
+    pub const POSITION: Range<usize> = 0..3;
+    pub const VELOCITY: Range<usize> = 3..6;
+    /// Tilt about +y and +z.
+    pub const TILT: Range<usize> = 6..8;
+    pub const TILT_RATE: Range<usize> = 8..10;
+}
+
+/// Where each element's numbers lie in the flat vector of a bearing with `balls` balls, and so
+/// in its time derivative: the balls in turn, the inner ring, the cage, the worn volumes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Layout {
+    pub balls: usize,
+}
+
+impl Layout {
+    pub fn new(balls: usize) -> Self {
+        Self { balls }
+    }
+
+    pub fn ball(self, j: usize) -> Range<usize> {
+        j * BALL_LEN..(j + 1) * BALL_LEN
+    }
+
+    pub fn ring(self) -> Range<usize> {
+        let start = self.balls * BALL_LEN;
+        start..start + RING_LEN
+    }
+
+    pub fn cage(self) -> Range<usize> {
+        let start = self.ring().end;
+        start..start + CAGE_LEN
+    }
+
+    /// The worn volumes, packed as [`Wear::pack`] does.
+    pub fn wear(self) -> Range<usize> {
+        let start = self.cage().end;
+        start..start + Wear::len(self.balls)
+    }
+
+    pub fn dimension(self) -> usize {
+        self.wear().end
+    }
+}
+
 /// What kind of quantity a component of the flat vector is (for its absolute tolerance).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Kind {
@@ -126,13 +203,8 @@ pub enum Kind {
     WornVolume,
 }
 
-/// Where the wear volumes start in the flat vector.
-pub fn wear_offset(balls: usize) -> usize {
-    balls * BALL_LEN + RING_LEN + CAGE_LEN
-}
-
 pub fn dimension(balls: usize) -> usize {
-    wear_offset(balls) + Wear::len(balls)
+    Layout::new(balls).dimension()
 }
 
 /// The kind of every component, in packing order.
@@ -165,72 +237,95 @@ fn get3(y: &[f64]) -> Vector3<f64> {
     Vector3::new(y[0], y[1], y[2])
 }
 
-/// A rigid body's 13 numbers: position, velocity, quaternion (w, i, j, k), angular velocity.
-fn put_body(
+/// A rigid body's 13 numbers ([`body`]): position, velocity, quaternion (w, i, j, k), angular
+/// velocity; or, in the derivative, their rates.
+pub fn put_body(
     y: &mut [f64],
     position: &Vector3<f64>,
     velocity: &Vector3<f64>,
     q: &Quaternion<f64>,
     w: &Vector3<f64>,
 ) {
-    put3(&mut y[0..], position);
-    put3(&mut y[3..], velocity);
-    y[6..10].copy_from_slice(&[q.w, q.i, q.j, q.k]);
-    put3(&mut y[10..], w);
+    put3(&mut y[body::POSITION], position);
+    put3(&mut y[body::VELOCITY], velocity);
+    y[body::ORIENTATION].copy_from_slice(&[q.w, q.i, q.j, q.k]);
+    put3(&mut y[body::ANGULAR_VELOCITY], w);
 }
 
 fn get_body(y: &[f64]) -> (Vector3<f64>, Vector3<f64>, Quaternion<f64>, Vector3<f64>) {
+    let q = &y[body::ORIENTATION];
     (
-        get3(&y[0..]),
-        get3(&y[3..]),
-        Quaternion::new(y[6], y[7], y[8], y[9]),
-        get3(&y[10..]),
+        get3(&y[body::POSITION]),
+        get3(&y[body::VELOCITY]),
+        Quaternion::new(q[0], q[1], q[2], q[3]),
+        get3(&y[body::ANGULAR_VELOCITY]),
     )
+}
+
+/// The inner ring's 10 numbers ([`ring`]), or their rates in the derivative.
+pub fn put_ring(
+    y: &mut [f64],
+    position: &Vector3<f64>,
+    velocity: &Vector3<f64>,
+    tilt: &[f64; 2],
+    tilt_rate: &[f64; 2],
+) {
+    put3(&mut y[ring::POSITION], position);
+    put3(&mut y[ring::VELOCITY], velocity);
+    y[ring::TILT].copy_from_slice(tilt);
+    y[ring::TILT_RATE].copy_from_slice(tilt_rate);
 }
 
 impl State {
     /// Write into the flat vector `y` (of [`dimension`]).
     pub fn pack(&self, y: &mut [f64]) {
-        for (b, chunk) in self.balls.iter().zip(y.chunks_exact_mut(BALL_LEN)) {
+        let layout = Layout::new(self.balls.len());
+        for (j, b) in self.balls.iter().enumerate() {
             put_body(
-                chunk,
+                &mut y[layout.ball(j)],
                 &b.position,
                 &b.velocity,
                 &b.orientation,
                 &b.angular_velocity,
             );
         }
-        let r = &mut y[self.balls.len() * BALL_LEN..];
-        put3(&mut r[0..], &self.inner_ring.position);
-        put3(&mut r[3..], &self.inner_ring.velocity);
-        r[6..8].copy_from_slice(&self.inner_ring.tilt);
-        r[8..10].copy_from_slice(&self.inner_ring.tilt_rate);
+        let r = &self.inner_ring;
+        put_ring(
+            &mut y[layout.ring()],
+            &r.position,
+            &r.velocity,
+            &r.tilt,
+            &r.tilt_rate,
+        );
         let c = &self.cage;
         put_body(
-            &mut r[RING_LEN..],
+            &mut y[layout.cage()],
             &c.position,
             &c.velocity,
             &c.orientation,
             &c.angular_velocity,
         );
-        self.wear.pack(&mut r[RING_LEN + CAGE_LEN..]);
+        self.wear.pack(&mut y[layout.wear()]);
     }
 
     /// Read from the flat vector `y` into `self` (whose ball count sets the layout).
     pub fn unpack(&mut self, time: f64, y: &[f64]) {
         self.time = time;
-        let n = self.balls.len();
-        for (b, chunk) in self.balls.iter_mut().zip(y.chunks_exact(BALL_LEN)) {
-            (b.position, b.velocity, b.orientation, b.angular_velocity) = get_body(chunk);
+        let layout = Layout::new(self.balls.len());
+        for (j, b) in self.balls.iter_mut().enumerate() {
+            (b.position, b.velocity, b.orientation, b.angular_velocity) =
+                get_body(&y[layout.ball(j)]);
         }
-        let r = &y[n * BALL_LEN..];
-        self.inner_ring.position = get3(&r[0..]);
-        self.inner_ring.velocity = get3(&r[3..]);
-        self.inner_ring.tilt = [r[6], r[7]];
-        self.inner_ring.tilt_rate = [r[8], r[9]];
+        let r = &y[layout.ring()];
+        let t = &r[ring::TILT];
+        let rate = &r[ring::TILT_RATE];
+        self.inner_ring.position = get3(&r[ring::POSITION]);
+        self.inner_ring.velocity = get3(&r[ring::VELOCITY]);
+        self.inner_ring.tilt = [t[0], t[1]];
+        self.inner_ring.tilt_rate = [rate[0], rate[1]];
         let c = &mut self.cage;
-        (c.position, c.velocity, c.orientation, c.angular_velocity) = get_body(&r[RING_LEN..]);
-        self.wear.unpack(&r[RING_LEN + CAGE_LEN..]);
+        (c.position, c.velocity, c.orientation, c.angular_velocity) = get_body(&y[layout.cage()]);
+        self.wear.unpack(&y[layout.wear()]);
     }
 
     /// The start of a run: the quasi-static equilibrium at the same operating point. Each ball

@@ -2,7 +2,7 @@
 //! units in their field names, that the MCAP file stores as JSON, the Rerun file draws and the
 //! plots read. One place derives every recorded quantity from a [`Sample`].
 
-use super::Sample;
+use crate::dynamics::observe::Sample;
 use crate::dynamics::state::Wear;
 use schemars::JsonSchema;
 use serde::Serialize;
@@ -221,7 +221,7 @@ fn rates(before: &Wear, after: &Wear, dt: f64) -> WearRateSet {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::output::BallSample;
+    use crate::dynamics::observe::BallSample;
 
     fn sample(time: f64, position: [f64; 3], velocity: [f64; 3], pocket_wear: f64) -> Sample {
         let mut wear = Wear::zero(1);

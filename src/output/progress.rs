@@ -2,7 +2,7 @@
 //! Drawn on stderr only when it is a terminal (indicatif hides them otherwise) and not asked
 //! to be quiet; they never change a run.
 
-use super::{Sample, Sink};
+use crate::dynamics::observe::{Sample, Sink};
 use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 pub struct Bars {

@@ -512,7 +512,7 @@ pub struct InstabilityCriteria {
     pub collision_force_growth_factor: f64,
     /// A cage is unstable when its orbit radius wanders (std) by more than this fraction of the
     /// radial land clearance, or its whirl speed's spread over its speed exceeds it
-    /// ([`crate::output::stability`]).
+    /// ([`crate::stability`]).
     pub orbit_radius_spread_limit: f64,
 }
 

@@ -15,10 +15,10 @@
 //! any wear law. A step whose volume arrives when the contact has just ended is laid where the
 //! last contact of that interface was.
 
+use crate::dynamics::observe::{Sink, StepEvent};
 use crate::dynamics::state::Wear;
 use crate::geometry::mesh::Mesh;
 use crate::interfaces::ball_pocket::{PocketOutput, Spot};
-use crate::output::{Sink, StepEvent};
 use nalgebra::Vector3;
 use serde::Serialize;
 
@@ -199,7 +199,7 @@ impl WearMapSink {
 }
 
 impl Sink for WearMapSink {
-    fn record(&mut self, _sample: &crate::output::Sample) {}
+    fn record(&mut self, _sample: &crate::dynamics::observe::Sample) {}
 
     fn wants_steps(&self) -> bool {
         true

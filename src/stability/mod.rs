@@ -22,8 +22,8 @@
 //! model of cage motion", 1978, for the steady-whirl picture). A cage floating centred, off its
 //! land, is stable by this test however its tiny orbit wanders.
 
-use super::summary::Running;
-use super::{Sample, Sink, StepEvent};
+use crate::dynamics::observe::{Sample, Sink, StepEvent};
+use crate::statistics::Running;
 use serde::Serialize;
 
 #[derive(Debug, Clone)]

@@ -7,7 +7,7 @@
 //! `|W(T) - W(T - window)| <= tolerance |W(T)|`. A rate that is exactly zero (a contact that
 //! never touched) has settled.
 
-use super::{Sample, Sink};
+use crate::dynamics::observe::{Sample, Sink};
 use crate::dynamics::state::Wear;
 use serde::Serialize;
 use std::collections::VecDeque;
@@ -73,27 +73,14 @@ impl WearRatesSink {
                 ..Default::default()
             };
         };
-        let z = self.balls;
-        let pockets = w[z + 2..2 * z + 2].to_vec();
-        let cage_land = w[2 * z + 2];
+        let w = Wear::from_values(self.balls, w);
         WearRates {
-            balls: w[..z].to_vec(),
-            inner_race: w[z],
-            outer_race: w[z + 1],
-            cage_total: pockets.iter().sum::<f64>() + cage_land,
-            cage_pockets: pockets,
-            cage_land,
-        }
-    }
-
-    fn name(&self, i: usize) -> String {
-        let z = self.balls;
-        match i {
-            i if i < z => format!("ball {i}"),
-            i if i == z => "inner race".to_string(),
-            i if i == z + 1 => "outer race".to_string(),
-            i if i < 2 * z + 2 => format!("pocket {}", i - z - 2),
-            _ => "cage land".to_string(),
+            cage_total: w.pockets.iter().sum::<f64>() + w.cage_land,
+            balls: w.balls,
+            inner_race: w.inner_race,
+            outer_race: w.outer_race,
+            cage_pockets: w.pockets,
+            cage_land: w.cage_land,
         }
     }
 
@@ -112,6 +99,7 @@ impl WearRatesSink {
             };
         };
         let full_window = t - t_front >= self.window * (1.0 - 1e-9);
+        let names = Wear::names(self.balls);
         let mut unsettled = Vec::new();
         let mut largest: f64 = 0.0;
         for (i, (now, then)) in w.iter().zip(w_front).enumerate() {
@@ -122,7 +110,7 @@ impl WearRatesSink {
             };
             largest = largest.max(change);
             if !full_window || change > self.tolerance {
-                unsettled.push(self.name(i));
+                unsettled.push(names[i].clone());
             }
         }
         Convergence {
@@ -168,7 +156,7 @@ impl Sink for WearRatesSink {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::output::Sample;
+    use crate::dynamics::observe::Sample;
 
     fn sample(time: f64, pocket: f64) -> Sample {
         let mut wear = Wear::zero(1);

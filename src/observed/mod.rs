@@ -1,14 +1,17 @@
-//! A fast-loop run with every standard observer: the summary statistics, the cage stability,
-//! the time-averaged wear rates and the wear maps; optionally continued window by window until
-//! the wear rates settle. The `dynamics` command and each wear epoch of the outer loop run this.
+//! A fast-loop run with every standard observer: the summary statistics ([`summary`]), the
+//! cage stability ([`crate::stability`]), the time-averaged wear rates and the wear maps
+//! ([`crate::wear`]); optionally continued window by window until the wear rates settle. The
+//! `dynamics` command and each wear epoch of the outer loop run this.
 
-use super::{DynamicsError, RunLength, RunReport, Setup, State, run};
+pub mod summary;
+
+use crate::dynamics::observe::{Fanout, Sink};
+use crate::dynamics::{DynamicsError, RunLength, RunReport, Setup, State, run};
 use crate::model::Model;
-use crate::output::stability::StabilitySink;
-use crate::output::summary::SummarySink;
-use crate::output::wear_rates::WearRatesSink;
-use crate::output::{Fanout, Sink};
+use crate::stability::StabilitySink;
 use crate::wear::map::WearMapSink;
+use crate::wear::rates::WearRatesSink;
+use summary::SummarySink;
 
 /// The observers of a run and how it ended.
 pub struct Observed {
