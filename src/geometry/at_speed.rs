@@ -14,7 +14,7 @@ use super::mesh::{self, Mesh};
 use super::queries::PocketAxis;
 use crate::model::Model;
 use crate::operating::{self, elastic::ElasticError};
-use crate::scenario::{Guidance, OperatingGeometryOptions, PocketShape};
+use crate::scenario::OperatingGeometryOptions;
 
 #[derive(Debug, thiserror::Error)]
 pub enum SurfacesError {
@@ -66,50 +66,17 @@ impl CageSurfaces {
     /// The pocket and guide meshes as made, validated.
     pub fn as_made(model: &Model) -> Result<RestSurfaces, SurfacesError> {
         let s = &model.scenario.cage;
-        let c = &model.cage;
-        let z = model.balls.count;
-        let pitch = 0.5 * model.grooves.pitch_diameter;
-        let (bore, rim) = (0.5 * c.inside_diameter, 0.5 * c.outside_diameter);
-        let pocket_radius = 0.5 * c.pocket_diameter(model.balls.diameter);
+        let (c, z, d) = (&model.cage, model.balls.count, model.balls.diameter);
+        let pitch_diameter = model.grooves.pitch_diameter;
         let pocket = match &s.pocket.mesh {
             Some(path) => mesh::read_obj(&model.base_dir.join(path))?,
-            None => match c.pocket_shape {
-                PocketShape::Cylindrical => generate::cylindrical_pocket(
-                    pocket_radius,
-                    bore - pitch,
-                    rim - pitch,
-                    s.pocket.mesh_segments,
-                )?,
-                PocketShape::Spherical => generate::spherical_pocket(
-                    pocket_radius,
-                    bore - pitch,
-                    rim - pitch,
-                    s.pocket.mesh_segments,
-                )?,
-            },
+            None => generate::ideal_pocket(c, d, pitch_diameter, s.pocket.mesh_segments)?,
         };
         let guide = match &s.land_mesh {
             Some(path) => mesh::read_obj(&model.base_dir.join(path))?,
-            None => match c.guidance {
-                Guidance::InnerLand => generate::cage_bore(
-                    bore,
-                    c.width,
-                    pocket_radius,
-                    pitch,
-                    z,
-                    c.pocket_shape,
-                    s.land_mesh_segments,
-                )?,
-                Guidance::OuterLand => generate::cage_rim(
-                    rim,
-                    c.width,
-                    pocket_radius,
-                    pitch,
-                    z,
-                    c.pocket_shape,
-                    s.land_mesh_segments,
-                )?,
-            },
+            None => {
+                generate::ideal_guide_surface(c, z, d, pitch_diameter, s.land_mesh_segments)?
+            }
         };
         let origin = |path: &Option<std::path::PathBuf>| match path {
             Some(p) => model.base_dir.join(p).display().to_string(),
