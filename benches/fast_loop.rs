@@ -210,7 +210,7 @@ fn cost_shares(label: &str, overrides: &[String], revolutions: f64) {
     let p = &setup.params;
     let start = &setup.start;
     let period = 2.0 * std::f64::consts::PI / model.operating.shaft_speed;
-    let transient = model.scenario.run.transient_revolutions * period;
+    let transient = model.run.transient_revolutions * period;
     let mut system = Recorded {
         equations: Equations::new(p, start),
         from: transient,

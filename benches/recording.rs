@@ -52,7 +52,7 @@ fn main() {
         .expect("recorder");
         recorder.begin_run(RunInfo {
             epoch: 0,
-            transient_end: model.scenario.run.transient_revolutions * shaft_period(&setup),
+            transient_end: model.run.transient_revolutions * shaft_period(&setup),
             land_clearance_radial: 0.5 * setup.land_clearance,
         });
         let observed = run_observed(&model, &setup, &setup.start, revolutions, &mut recorder);
@@ -70,7 +70,7 @@ fn main() {
     let size = |name: &str| {
         std::fs::metadata(dir.join(name)).map_or(0.0, |m| m.len() as f64) / revolutions / 1e3
     };
-    let o = &model.scenario.output;
+    let o = &model.output;
     println!(
         "recording cost, {revolutions} shaft revolutions, {} samples per revolution, every {} recorded:",
         o.samples_per_revolution, o.record_every_nth_sample

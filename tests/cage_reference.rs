@@ -32,12 +32,12 @@ fn model(overrides: &[&str]) -> Model {
 fn cage_growth_matches_the_rotating_annulus() {
     let m = model(&[]);
     let omega = 2800.0;
-    let options = m.scenario.operating_geometry.clone();
+    let options = m.operating_geometry.clone();
     let c = &m.cage;
     let (a, b) = (0.5 * c.inside_diameter, 0.5 * c.outside_diameter);
     let pocket = c.pocket_diameter(m.balls.diameter);
     let rails = std::f64::consts::PI * (b * b - a * a) * (c.width - pocket);
-    let ratio = m.cage_mass() / c.material.density_kg_m3 / rails;
+    let ratio = m.cage_body.mass / c.material.density_kg_m3 / rails;
     let (rho, e, nu) = (
         c.material.density_kg_m3 * ratio,
         c.material.elastic_modulus_pa,
@@ -71,7 +71,7 @@ fn pocket_contact_matches_ball_in_cylinder() {
     let m = model(&["operating_geometry.cage_growth=false"]);
     let setup = Setup::new(&m, &m.operating).unwrap();
     let p = &setup.params;
-    let n = m.scenario.cage.pocket.mesh_segments[0] as f64;
+    let n = m.cage_meshes.pocket_segments[0] as f64;
     let pocket_radius = 0.5 * m.cage.pocket_diameter(m.balls.diameter);
     let faceting = pocket_radius * (1.0 - (std::f64::consts::PI / n).cos());
     let cage = Pose {

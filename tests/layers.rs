@@ -6,11 +6,13 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-/// Lowest first. A module may name modules of its own layer only where listed in
-/// `SAME_LAYER` (the scenario's validation uses the model's groove geometry).
+/// Lowest first. A module may name a module of its own or a higher layer only where listed
+/// in `EXCEPTIONS`.
 const LAYERS: &[&[&str]] = &[
-    &["scenario", "model"],
-    &["operating", "contact", "files", "statistics"],
+    &["scenario"],
+    &["contact", "files", "statistics"],
+    &["model"],
+    &["operating"],
     &["geometry"],
     &["interfaces"],
     &["quasi_static"],
@@ -20,7 +22,9 @@ const LAYERS: &[&[&str]] = &[
     &["cosim"],
     &["output"],
 ];
-const SAME_LAYER: &[(&str, &str)] = &[("scenario", "model"), ("model", "scenario")];
+/// The scenario's validation checks the free contact angle with the model's groove geometry
+/// (`model::geometry`, pure functions of the scenario's numbers).
+const EXCEPTIONS: &[(&str, &str)] = &[("scenario", "model")];
 
 fn layer_of(module: &str) -> Option<usize> {
     LAYERS.iter().position(|layer| layer.contains(&module))
@@ -85,7 +89,7 @@ fn every_module_names_only_lower_layers() {
             });
             let allowed = named == module
                 || other < own
-                || SAME_LAYER.contains(&(module.as_str(), named.as_str()));
+                || EXCEPTIONS.contains(&(module.as_str(), named.as_str()));
             if !allowed {
                 wrong
                     .entry(relative.display().to_string())

@@ -70,19 +70,23 @@ fn rel(actual: f64, expected: f64) -> f64 {
 /// scenario's materials and the model's groove geometry (Harris & Kotzalas, Essential Concepts,
 /// ch. 6 curvatures; `HertzContact::stiffness`).
 fn hertz_constants(model: &Model, alpha: f64) -> (f64, f64) {
-    let m = &model.scenario.materials;
+    let (ball, inner, outer) = (
+        &model.ball_material,
+        &model.inner_ring.material,
+        &model.outer_ring.material,
+    );
     let g = &model.grooves;
     let e_i = effective_modulus(
-        m.ball.elastic_modulus_pa,
-        m.ball.poisson_ratio,
-        m.inner_race.elastic_modulus_pa,
-        m.inner_race.poisson_ratio,
+        ball.elastic_modulus_pa,
+        ball.poisson_ratio,
+        inner.elastic_modulus_pa,
+        inner.poisson_ratio,
     );
     let e_o = effective_modulus(
-        m.ball.elastic_modulus_pa,
-        m.ball.poisson_ratio,
-        m.outer_race.elastic_modulus_pa,
-        m.outer_race.poisson_ratio,
+        ball.elastic_modulus_pa,
+        ball.poisson_ratio,
+        outer.elastic_modulus_pa,
+        outer.poisson_ratio,
     );
     let (d, dm) = (g.ball_diameter, g.pitch_diameter);
     let k_i = HertzContact::new(
@@ -490,11 +494,10 @@ fn zero_speed_is_the_limit_of_low_speed_pure_thrust() {
 fn high_speed_pure_thrust_balances_and_kinematics() {
     let fa = 1000.0;
     let (model, s) = solve(&reference(), &["operating.radial_load_n=0"]);
-    let sc = &model.scenario;
-    assert_eq!(sc.operating.shaft_speed_rpm, 63500.0);
     let omega_i = 63500.0 * 2.0 * PI / 60.0;
-    let d = sc.bearing.ball_diameter_mm * 1e-3;
-    let mass = sc.materials.ball.density_kg_m3 * PI * d.powi(3) / 6.0;
+    assert_eq!(model.operating.shaft_speed, omega_i);
+    let d = model.balls.diameter;
+    let mass = model.ball_material.density_kg_m3 * PI * d.powi(3) / 6.0;
     let inertia = mass * d * d / 10.0;
     let b0 = s.balls[0].clone();
     let mut axial_ring = 0.0;
@@ -569,7 +572,7 @@ fn high_speed_pure_thrust_balances_and_kinematics() {
         axial_ring += qi * ai.sin();
         if j == 0 {
             let nominal = {
-                let g = d / (sc.bearing.pitch_diameter_mm * 1e-3);
+                let g = d / model.grooves.pitch_diameter;
                 let tan_b = ao.sin() / (ao.cos() + g);
                 let o = (1.0 - g * ai.cos()) * (ao.cos() + tan_b * ao.sin());
                 omega_i * o / ((1.0 + g * ao.cos()) * (ai.cos() + tan_b * ai.sin()) + o)
@@ -616,7 +619,7 @@ fn race_control_hypotheses() {
     for control in ["outer", "inner", "none"] {
         let set = format!("quasi_static.race_control={control}");
         let (model, s) = solve(&reference(), &[set.as_str()]);
-        let d = model.scenario.bearing.ball_diameter_mm * 1e-3;
+        let d = model.balls.diameter;
         let half_d = 0.5 * d;
         let mut largest_free_spin = 0.0f64;
         for (j, b) in s.balls.iter().enumerate() {
@@ -732,8 +735,8 @@ fn free_tilt_balances_applied_moment() {
     );
     let op = &model.operating;
     let z = s.balls.len();
-    let d = model.scenario.bearing.ball_diameter_mm * 1e-3;
-    let lever = 0.5 * model.scenario.bearing.pitch_diameter_mm * 1e-3;
+    let d = model.balls.diameter;
+    let lever = 0.5 * model.grooves.pitch_diameter;
     let force_scale = op.thrust_load.max(op.radial_load);
     let r = &s.inner_race;
     let centre = [

@@ -52,13 +52,13 @@ fn derived_report(model: &Model) -> Result<String, Failure> {
     let um = |m: f64| m * 1e6;
     let mut out = String::from("# derived, at rest:\n");
     let op = model.operating;
-    let at_speed = OperatingGeometry::new(model, &op, &model.scenario.operating_geometry)
-        .map_err(Failure::run)?;
+    let at_speed =
+        OperatingGeometry::new(model, &op, &model.operating_geometry).map_err(Failure::run)?;
     // The cage turns at about the ball orbital speed; the textbook rolling estimate is enough
     // for its growth here (the quasi-static command gives the solved speeds).
     let gamma = g.ball_diameter * at_speed.free_contact_angle_rad.cos() / g.pitch_diameter;
     let cage_speed = 0.5 * (op.shaft_speed * (1.0 - gamma) + op.outer_race_speed * (1.0 + gamma));
-    let cage = operating::cage_growth(model, cage_speed, &model.scenario.operating_geometry)
+    let cage = operating::cage_growth(model, cage_speed, &model.operating_geometry)
         .map_err(Failure::run)?;
     let rest = OperatingGeometry::new(
         model,
@@ -111,7 +111,7 @@ fn derived_report(model: &Model) -> Result<String, Failure> {
         ),
         format!(
             "cage mass                     {:.4} g",
-            model.cage_mass() * 1e3
+            model.cage_body.mass * 1e3
         ),
     ];
     for l in lines {
@@ -511,7 +511,7 @@ fn wear_table(wear: &WearRatesSink) -> String {
 /// The `cage` section of `summary.json`.
 fn cage_summary(model: &Model, setup: &dynamics::Setup, s: &Stability) -> serde_json::Value {
     serde_json::json!({
-        "mass_kg": model.cage_mass(),
+        "mass_kg": model.cage_body.mass,
         "speed_mean_rad_s": s.speed_mean_rad_s,
         "whirl_speed_mean_rad_s": s.whirl_speed_mean_rad_s,
         "whirl_ratio": s.whirl_ratio,
@@ -566,7 +566,7 @@ pub fn run(loaded: &LoadedScenario, out: &Path, resume: bool, quiet: bool) -> Re
         },
     )
     .map_err(Failure::run)?;
-    let bars = Bars::new(quiet, Some(u64::from(model.scenario.cosim.max_epochs)));
+    let bars = Bars::new(quiet, Some(u64::from(model.cosim.max_epochs)));
     if let Some(r) = progress.records.last() {
         bars.epoch_done(format!("resumed after epoch {}", r.epoch));
         for _ in 1..progress.records.len() {
@@ -653,7 +653,7 @@ impl cagewear::cosim::Observer for RunObserver<'_> {
         let period = cagewear::observed::shaft_period(setup);
         self.recorder.begin_run(recorder::RunInfo {
             epoch,
-            transient_end: self.model.scenario.run.transient_revolutions * period,
+            transient_end: self.model.run.transient_revolutions * period,
             land_clearance_radial: 0.5 * setup.land_clearance,
         });
         self.bars.begin_run(

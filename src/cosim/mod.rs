@@ -184,16 +184,16 @@ pub struct CosimSummary<'a> {
 /// The duty cycle flattened: segments in order, repeated; one segment at `[operating]` for
 /// `default_duration_h` when the scenario gives none.
 pub fn duty_cycle(model: &Model) -> Vec<Segment> {
-    let c = &model.scenario.cosim;
-    let o = &model.scenario.operating;
+    let c = &model.cosim;
+    let o = &model.operating;
     let base: Vec<Segment> = if c.duty_cycle.is_empty() {
         vec![Segment {
             name: "operating point".into(),
             duration_h: c.default_duration_h,
             operating: OperatingPointData {
-                shaft_speed_rad_s: o.shaft_speed_rpm * RPM,
-                thrust_load_n: o.thrust_load_n,
-                radial_load_n: o.radial_load_n,
+                shaft_speed_rad_s: o.shaft_speed,
+                thrust_load_n: o.thrust_load,
+                radial_load_n: o.radial_load,
             },
         }]
     } else {
@@ -273,7 +273,7 @@ pub fn run(
     observer: &mut dyn Observer,
 ) -> Result<Progress, CosimError> {
     let segments = duty_cycle(model);
-    let cosim = &model.scenario.cosim;
+    let cosim = &model.cosim;
     while !progress.finished {
         if progress.segment >= segments.len() || progress.epoch >= cosim.max_epochs {
             finish_extrapolated(model, &mut progress);
@@ -351,7 +351,7 @@ fn fast_loop(
     };
     start.time = 0.0;
     start.wear = crate::dynamics::state::Wear::zero(model.balls.count);
-    let revolutions = model.scenario.run.revolutions;
+    let revolutions = model.run.revolutions;
     let sink = observer.fast_loop(epoch, &setup, revolutions);
     let observed = run_observed(model, &setup, &start, revolutions, sink);
     let (report, end) = observed
@@ -441,7 +441,7 @@ fn fastest(values: &[f64]) -> f64 {
 /// `max_depth_fraction_of_clearance` of its clearance (pocket vertices of the mean pocket
 /// clearance, land vertices of the land clearance).
 fn slow_step(model: &Model, rates: &DepthRates, clearances: &Clearances, segment_left: f64) -> f64 {
-    let fraction = model.scenario.cosim.max_depth_fraction_of_clearance;
+    let fraction = model.cosim.max_depth_fraction_of_clearance;
     let pocket_limit = rates.pockets.iter().map(|r| fastest(r)).fold(0.0, f64::max);
     let land_limit = fastest(&rates.land);
     let mut dt = segment_left;
@@ -563,11 +563,7 @@ fn detect_onset(model: &Model, progress: &mut Progress, record: &EpochRecord) {
     let Some(first) = progress.records.first() else {
         return;
     };
-    let factor = model
-        .scenario
-        .cosim
-        .instability
-        .collision_force_growth_factor;
+    let factor = model.cosim.instability.collision_force_growth_factor;
     let was_stable = progress.records.iter().any(|r| r.stability.stable);
     let reason = if was_stable && !record.stability.stable {
         Some("the cage's verdict turned from stable to unstable".to_string())
@@ -593,7 +589,7 @@ fn detect_onset(model: &Model, progress: &mut Progress, record: &EpochRecord) {
 
 /// Stop at the first life criterion reached; its time interpolated within the epoch.
 fn check_life(model: &Model, progress: &mut Progress) {
-    let life = &model.scenario.cosim.life;
+    let life = &model.cosim.life;
     let heights = clearance_heights();
     let Some(last) = progress.records.last() else {
         return;
@@ -666,7 +662,7 @@ fn check_life(model: &Model, progress: &mut Progress) {
 /// last epoch's rates of change.
 fn finish_extrapolated(model: &Model, progress: &mut Progress) {
     progress.finished = true;
-    let life = &model.scenario.cosim.life;
+    let life = &model.cosim.life;
     let n = progress.records.len();
     if n == 0 {
         return;
@@ -771,7 +767,7 @@ fn checkpoint(model: &Model, out: &Path, progress: &Progress) -> Result<(), Cosi
         &serde_json::to_string(progress).map_err(|e| io(out, &e))?,
     )?;
     let summary = CosimSummary {
-        scenario: &model.scenario.name,
+        scenario: &model.name,
         epochs: &progress.records,
         life: &progress.life,
         instability_onset: &progress.instability_onset,

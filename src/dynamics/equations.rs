@@ -34,10 +34,9 @@ use crate::interfaces::ball_race::{
 };
 use crate::interfaces::cage_land::{self, GuideFaces, Land, LandOutput, LandSettings, Pose};
 use crate::model::{Model, OperatingPoint};
-use crate::operating::{self, OperatingGeometry};
+use crate::operating::OperatingGeometry;
 use nalgebra::{Matrix3, Quaternion, Rotation3, UnitQuaternion, Vector3};
 use rayon::prelude::*;
-use std::f64::consts::PI;
 
 /// Why the right-hand side could not be evaluated: the model left its range of validity.
 #[derive(Debug, Clone, thiserror::Error)]
@@ -110,18 +109,15 @@ pub struct WearParams {
 
 impl WearParams {
     pub fn new(model: &Model) -> Self {
-        let s = &model.scenario;
-        let m = &s.materials;
-        let wearing =
-            |mat: &crate::scenario::Material| Wearing::new(mat.wear_coefficient, mat.hardness_pa);
+        let w = &model.wearing;
         Self {
-            ball_race: Law::new(&s.ball_race.wear),
-            ball_pocket: Law::new(&s.ball_pocket.wear),
-            cage_land: Law::new(&s.cage_land.wear),
-            ball: wearing(&m.ball),
-            inner_race: wearing(&m.inner_race),
-            outer_race: wearing(&m.outer_race),
-            cage: wearing(&m.cage),
+            ball_race: model.ball_race.wear,
+            ball_pocket: model.ball_pocket.wear,
+            cage_land: model.cage_land.wear,
+            ball: w.ball,
+            inner_race: w.inner_race,
+            outer_race: w.outer_race,
+            cage: w.cage,
         }
     }
 }
@@ -141,25 +137,16 @@ impl Params {
         geometry: &OperatingGeometry,
         surfaces: &CageSurfaces,
     ) -> Result<Self, SetupError> {
-        let s = &model.scenario;
-        let m = &s.materials;
         let d = model.balls.diameter;
         let dm = model.grooves.pitch_diameter;
-        let e_star = |other: &crate::scenario::Material| {
-            crate::contact::hertz::effective_modulus(
-                m.ball.elastic_modulus_pa,
-                m.ball.poisson_ratio,
-                other.elastic_modulus_pa,
-                other.poisson_ratio,
-            )
-        };
+        let e_star = &model.contact_moduli;
         let inner_groove = Groove::new(
             true,
             geometry.inner_groove_centre(model),
             model.grooves.inner_curvature_factor,
             d,
             dm,
-            e_star(&m.inner_race),
+            e_star.inner_race,
         )?;
         let outer_groove = Groove::new(
             false,
@@ -167,16 +154,16 @@ impl Params {
             model.grooves.outer_curvature_factor,
             d,
             dm,
-            e_star(&m.outer_race),
+            e_star.outer_race,
         )?;
         let contact = ContactSettings {
             ball_diameter: d,
             ball_mass: model.balls.mass,
-            damping_ratio: s.ball_race.damping_ratio,
-            traction: crate::contact::traction::TractionLaw::new(&s.ball_race.traction),
+            damping_ratio: model.ball_race.damping_ratio,
+            traction: model.ball_race.traction,
             quadrature: crate::contact::quadrature::EllipseQuadrature::new(
-                s.ball_race.quadrature_points as usize,
-                s.ball_race.quadrature_points_minor as usize,
+                model.ball_race.quadrature_points[0],
+                model.ball_race.quadrature_points[1],
             ),
         };
         let c = &model.cage;
@@ -184,9 +171,9 @@ impl Params {
             c.pocket_shape,
             d,
             c.pocket_clearance,
-            e_star(&m.cage),
-            s.ball_pocket.damping_ratio,
-            s.ball_pocket.friction_coefficient,
+            e_star.cage,
+            model.ball_pocket.damping_ratio,
+            model.ball_pocket.friction_coefficient,
             model.balls.mass,
         )?;
         let pocket_queries = surfaces
@@ -208,21 +195,18 @@ impl Params {
                     .any(|[x0, x1]| c.x >= x0 - margin && c.x <= x1 + margin)
             },
         );
-        let cage_mass = model.cage_mass();
+        let cage_mass = model.cage_body.mass;
         let land_settings = LandSettings {
             foundation_modulus: LandSettings::foundation_modulus(
-                m.cage.elastic_modulus_pa,
-                m.cage.poisson_ratio,
+                c.material.elastic_modulus_pa,
+                c.material.poisson_ratio,
                 0.5 * (c.outside_diameter - c.inside_diameter),
             ),
-            friction_coefficient: s.cage_land.friction_coefficient,
-            damping_ratio: s.cage_land.damping_ratio,
+            friction_coefficient: model.cage_land.friction_coefficient,
+            damping_ratio: model.cage_land.damping_ratio,
             cage_mass,
         };
-        let [a, b] = operating::inner_ring_section(model);
-        let w = model.inner_ring.width;
-        let ring_mass = model.inner_ring.material.density_kg_m3 * PI * (b * b - a * a) * w;
-        let (ro, ri) = (0.5 * c.outside_diameter, 0.5 * c.inside_diameter);
+        let ring = &model.inner_ring_body;
         Ok(Self {
             ball_count: model.balls.count,
             ball_mass: model.balls.mass,
@@ -236,16 +220,13 @@ impl Params {
             guide_faces,
             land,
             land_settings,
-            ring_mass,
-            ring_diametral_inertia: ring_mass * (3.0 * (a * a + b * b) + w * w) / 12.0,
-            ring_polar_inertia: 0.5 * ring_mass * (a * a + b * b),
+            ring_mass: ring.mass,
+            ring_diametral_inertia: ring.diametral_inertia,
+            ring_polar_inertia: ring.polar_inertia,
             tilt_free: op.inner_race_tilt == crate::scenario::Tilt::Free,
             cage_mass,
-            // The annulus's moments with the cage's mass (the pockets, spread evenly around the
-            // ring, change the distribution little).
-            cage_axial_inertia: 0.5 * cage_mass * (ro * ro + ri * ri),
-            cage_diametral_inertia: cage_mass * (3.0 * (ro * ro + ri * ri) + c.width * c.width)
-                / 12.0,
+            cage_axial_inertia: model.cage_body.axial_inertia,
+            cage_diametral_inertia: model.cage_body.diametral_inertia,
             operating: *op,
             wear: WearParams::new(model),
             approach_limit: 0.02 * d,

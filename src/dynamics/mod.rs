@@ -111,7 +111,7 @@ impl Setup {
         if op.shaft_speed == 0.0 {
             return Err(DynamicsError::NoShaftSpeed { speed_rpm: 0.0 });
         }
-        let options = &model.scenario.operating_geometry;
+        let options = &model.operating_geometry;
         let geometry = OperatingGeometry::new(model, op, options)?;
         let solution = quasi_static::solve(model, op)?;
         let start = State::from_quasi_static(&solution);
@@ -241,7 +241,7 @@ pub fn run(
 
 /// The fast loop's integrator settings from the scenario, for a system of `balls` balls.
 pub fn integrator_settings(model: &Model, balls: usize) -> integrator::Settings {
-    let i = &model.scenario.integrator;
+    let i = &model.integrator;
     let absolute_tolerance = state::kinds(balls)
         .into_iter()
         .map(|k| match k {

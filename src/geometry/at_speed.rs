@@ -65,28 +65,30 @@ impl CageSurfaces {
 
     /// The pocket and guide meshes as made, validated.
     pub fn as_made(model: &Model) -> Result<RestSurfaces, SurfacesError> {
-        let s = &model.scenario.cage;
+        let sources = &model.cage_meshes;
         let (c, z, d) = (&model.cage, model.balls.count, model.balls.diameter);
         let pitch_diameter = model.grooves.pitch_diameter;
-        let pocket = match &s.pocket.mesh {
-            Some(path) => mesh::read_obj(&model.base_dir.join(path))?,
-            None => generate::ideal_pocket(c, d, pitch_diameter, s.pocket.mesh_segments)?,
+        let pocket = match &sources.pocket_file {
+            Some(path) => mesh::read_obj(path)?,
+            None => generate::ideal_pocket(c, d, pitch_diameter, sources.pocket_segments)?,
         };
-        let guide = match &s.land_mesh {
-            Some(path) => mesh::read_obj(&model.base_dir.join(path))?,
-            None => {
-                generate::ideal_guide_surface(c, z, d, pitch_diameter, s.land_mesh_segments)?
-            }
+        let guide = match &sources.guide_file {
+            Some(path) => mesh::read_obj(path)?,
+            None => generate::ideal_guide_surface(c, z, d, pitch_diameter, sources.guide_segments)?,
         };
         let origin = |path: &Option<std::path::PathBuf>| match path {
-            Some(p) => model.base_dir.join(p).display().to_string(),
+            Some(p) => p.display().to_string(),
             None => "generated".to_string(),
         };
         let surfaces = RestSurfaces {
             pockets: vec![pocket; z],
             guide,
         };
-        surfaces.validate(model, &origin(&s.pocket.mesh), &origin(&s.land_mesh))?;
+        surfaces.validate(
+            model,
+            &origin(&sources.pocket_file),
+            &origin(&sources.guide_file),
+        )?;
         Ok(surfaces)
     }
 

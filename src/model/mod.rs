@@ -1,10 +1,18 @@
 //! The compiled, immutable model of one bearing: geometry in metres, masses and inertias,
-//! materials, and the operating point, built from a validated [`Scenario`]. A run never changes
-//! its Model; wear makes a new one for the next epoch.
+//! materials and the contact laws compiled for the hot path, the operating point, and the
+//! run options, built from a validated [`Scenario`]. It is the one compiled form the physics
+//! reads (as MuJoCo's `mjModel`): nothing below the command line reads the scenario itself. A
+//! run never changes its Model; wear changes the cage's surfaces, which each run is given.
 
 pub mod geometry;
 
-use crate::scenario::{ElasticMaterial, Guidance, Material, PocketShape, Scenario};
+use crate::contact::hertz::effective_modulus;
+use crate::contact::traction::TractionLaw;
+use crate::contact::wear_law::{Law, Wearing};
+use crate::scenario::{
+    Cosim, ElasticMaterial, Guidance, Integrator, Material, OperatingGeometryOptions, Output,
+    PocketShape, QuasiStaticOptions, Run, Scenario,
+};
 use geometry::GrooveGeometry;
 use std::f64::consts::PI;
 
@@ -112,21 +120,104 @@ pub struct GuideLand {
     pub inner: bool,
 }
 
+/// The inner ring as a rigid body (the annulus of its grooved section, [`Model::inner_ring_section`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RingBody {
+    /// kg
+    pub mass: f64,
+    /// Moments of inertia about a diameter and about the axis, kg m^2.
+    pub diametral_inertia: f64,
+    pub polar_inertia: f64,
+}
+
+/// The cage as a rigid body.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CageBody {
+    /// kg, with the pockets cut out ([`CageGeometry::volume`]).
+    pub mass: f64,
+    /// Principal moments of inertia about its axis and about a diameter, kg m^2: the
+    /// annulus's with the cage's mass (the pockets, spread evenly around the ring, change the
+    /// distribution little).
+    pub axial_inertia: f64,
+    pub diametral_inertia: f64,
+}
+
+/// Effective contact modulus `E*` of the ball against each body it touches, Pa
+/// ([`crate::contact::hertz::effective_modulus`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactModuli {
+    pub inner_race: f64,
+    pub outer_race: f64,
+    pub cage: f64,
+}
+
+/// The ball/race contact laws.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BallRaceLaws {
+    pub traction: TractionLaw,
+    /// Gauss points along the ellipse's major axis, and across its minor axis per strip.
+    pub quadrature_points: [usize; 2],
+    /// Fraction of critical damping of the contact linearised at its deflection.
+    pub damping_ratio: f64,
+    pub wear: Law,
+}
+
+/// A point contact's laws (ball/pocket, cage/land): Coulomb friction, damping, wear.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PointContactLaws {
+    pub friction_coefficient: f64,
+    /// Fraction of critical damping of the contact linearised at its deflection.
+    pub damping_ratio: f64,
+    pub wear: Law,
+}
+
+/// `K/H` of each body (its wear coefficient over its hardness, 1/Pa).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BodyWear {
+    pub ball: Wearing,
+    pub inner_race: Wearing,
+    pub outer_race: Wearing,
+    pub cage: Wearing,
+}
+
+/// Where the cage's surfaces come from: a mesh file (its path resolved against the scenario's
+/// folder) or, without one, generated with these segment counts.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CageMeshSources {
+    pub pocket_file: Option<std::path::PathBuf>,
+    pub pocket_segments: [u32; 2],
+    pub guide_file: Option<std::path::PathBuf>,
+    pub guide_segments: [u32; 2],
+}
+
 /// One bearing, compiled.
 #[derive(Debug, Clone)]
 pub struct Model {
-    /// The resolved scenario it was built from (options are read from here).
-    pub scenario: Scenario,
-    /// Where the scenario's relative paths (mesh files) start.
-    pub base_dir: std::path::PathBuf,
+    /// The scenario's short name (output metadata).
+    pub name: String,
     pub grooves: GrooveGeometry,
     pub balls: Balls,
+    pub ball_material: Material,
     pub inner_ring: Ring,
     pub outer_ring: Ring,
     pub shaft: Mount,
     pub housing: Mount,
     pub cage: CageGeometry,
+    pub cage_meshes: CageMeshSources,
+    pub inner_ring_body: RingBody,
+    pub cage_body: CageBody,
+    pub contact_moduli: ContactModuli,
+    pub ball_race: BallRaceLaws,
+    pub ball_pocket: PointContactLaws,
+    pub cage_land: PointContactLaws,
+    pub wearing: BodyWear,
     pub operating: OperatingPoint,
+    pub operating_geometry: OperatingGeometryOptions,
+    pub quasi_static: QuasiStaticOptions,
+    pub integrator: Integrator,
+    pub run: Run,
+    pub output: Output,
+    pub cosim: Cosim,
 }
 
 impl Model {
@@ -210,26 +301,114 @@ impl Model {
             tilting_moment: o.tilting_moment_n_m,
             inner_race_tilt: o.inner_race_tilt,
         };
+        let [a, b] = inner_ring_section(&inner_ring, &grooves);
+        let w = inner_ring.width;
+        let ring_mass = inner_ring.material.density_kg_m3 * PI * (b * b - a * a) * w;
+        let inner_ring_body = RingBody {
+            mass: ring_mass,
+            diametral_inertia: ring_mass * (3.0 * (a * a + b * b) + w * w) / 12.0,
+            polar_inertia: 0.5 * ring_mass * (a * a + b * b),
+        };
+        let cage_mass = cage.material.density_kg_m3
+            * cage.volume(balls.count, balls.diameter, grooves.pitch_diameter);
+        let (ro, ri) = (0.5 * cage.outside_diameter, 0.5 * cage.inside_diameter);
+        let cage_body = CageBody {
+            mass: cage_mass,
+            axial_inertia: 0.5 * cage_mass * (ro * ro + ri * ri),
+            diametral_inertia: cage_mass * (3.0 * (ro * ro + ri * ri) + cage.width * cage.width)
+                / 12.0,
+        };
+        let m = &s.materials;
+        let e_star = |other: &Material| {
+            effective_modulus(
+                m.ball.elastic_modulus_pa,
+                m.ball.poisson_ratio,
+                other.elastic_modulus_pa,
+                other.poisson_ratio,
+            )
+        };
+        let wearing = |mat: &Material| Wearing::new(mat.wear_coefficient, mat.hardness_pa);
+        let point_contact = |friction_coefficient, damping_ratio, wear| PointContactLaws {
+            friction_coefficient,
+            damping_ratio,
+            wear: Law::new(wear),
+        };
         Self {
-            scenario: s.clone(),
-            base_dir: std::path::PathBuf::new(),
+            name: s.name.clone(),
             grooves,
             balls,
+            ball_material: m.ball.clone(),
+            contact_moduli: ContactModuli {
+                inner_race: e_star(&m.inner_race),
+                outer_race: e_star(&m.outer_race),
+                cage: e_star(&m.cage),
+            },
             inner_ring,
             outer_ring,
             shaft,
             housing,
             cage,
+            cage_meshes: CageMeshSources {
+                pocket_file: s.cage.pocket.mesh.clone(),
+                pocket_segments: s.cage.pocket.mesh_segments,
+                guide_file: s.cage.land_mesh.clone(),
+                guide_segments: s.cage.land_mesh_segments,
+            },
+            inner_ring_body,
+            cage_body,
+            ball_race: BallRaceLaws {
+                traction: TractionLaw::new(&s.ball_race.traction),
+                quadrature_points: [
+                    s.ball_race.quadrature_points as usize,
+                    s.ball_race.quadrature_points_minor as usize,
+                ],
+                damping_ratio: s.ball_race.damping_ratio,
+                wear: Law::new(&s.ball_race.wear),
+            },
+            ball_pocket: point_contact(
+                s.ball_pocket.friction_coefficient,
+                s.ball_pocket.damping_ratio,
+                &s.ball_pocket.wear,
+            ),
+            cage_land: point_contact(
+                s.cage_land.friction_coefficient,
+                s.cage_land.damping_ratio,
+                &s.cage_land.wear,
+            ),
+            wearing: BodyWear {
+                ball: wearing(&m.ball),
+                inner_race: wearing(&m.inner_race),
+                outer_race: wearing(&m.outer_race),
+                cage: wearing(&m.cage),
+            },
             operating,
+            operating_geometry: s.operating_geometry.clone(),
+            quasi_static: s.quasi_static.clone(),
+            integrator: s.integrator.clone(),
+            run: s.run.clone(),
+            output: s.output.clone(),
+            cosim: s.cosim.clone(),
         }
     }
 
-    /// Compile a loaded scenario, its relative paths resolved against its file's directory.
+    /// Compile a loaded scenario, its relative paths (mesh files) resolved against its file's
+    /// directory.
     pub fn from_loaded(loaded: &crate::scenario::LoadedScenario) -> Self {
-        Self {
-            base_dir: loaded.base_dir(),
-            ..Self::new(&loaded.scenario)
+        let mut model = Self::new(&loaded.scenario);
+        let base = loaded.base_dir();
+        let meshes = &mut model.cage_meshes;
+        for file in [&mut meshes.pocket_file, &mut meshes.guide_file] {
+            if let Some(path) = file {
+                *path = base.join(&*path);
+            }
         }
+        model
+    }
+
+    /// Inner and outer radius of the annulus equivalent to the inner ring's grooved section:
+    /// the land radius less the groove's segment area over the ring width, m.
+    pub fn inner_ring_section(&self) -> [f64; 2] {
+        inner_ring_section(&self.inner_ring, &self.grooves)
     }
 
     /// The land the cage rides on, at rest: its axial stretches beside the groove (ring frame,
@@ -263,16 +442,16 @@ impl Model {
             inner,
         }
     }
+}
 
-    /// Cage mass, kg, with the pockets cut out.
-    pub fn cage_mass(&self) -> f64 {
-        self.cage.material.density_kg_m3
-            * self.cage.volume(
-                self.balls.count,
-                self.balls.diameter,
-                self.grooves.pitch_diameter,
-            )
-    }
+/// [`Model::inner_ring_section`] of `ring` with `grooves`.
+fn inner_ring_section(ring: &Ring, grooves: &GrooveGeometry) -> [f64; 2] {
+    let depth = 0.5 * ring.land_diameter - 0.5 * grooves.inner_groove_bottom_diameter();
+    let area = geometry::groove_segment_area(grooves.inner_groove_radius(), depth);
+    [
+        0.5 * ring.bore,
+        0.5 * ring.land_diameter - area / ring.width,
+    ]
 }
 
 #[cfg(test)]

@@ -31,7 +31,7 @@ pub fn shaft_period(setup: &Setup) -> f64 {
 /// The longest a run of `revolutions` can go on (to `run.max_revolutions` when it runs until
 /// the wear rates settle), in shaft revolutions.
 pub fn longest_run(model: &Model, revolutions: f64) -> f64 {
-    let r = &model.scenario.run;
+    let r = &model.run;
     if r.until_wear_converged {
         revolutions.max(r.max_revolutions)
     } else {
@@ -50,17 +50,17 @@ pub fn run_observed(
     revolutions: f64,
     extra: &mut dyn Sink,
 ) -> Observed {
-    let run_settings = &model.scenario.run;
+    let run_settings = &model.run;
     let period = shaft_period(setup);
     let length = RunLength {
         revolutions,
         transient_revolutions: run_settings.transient_revolutions,
-        samples_per_revolution: model.scenario.output.samples_per_revolution,
+        samples_per_revolution: model.output.samples_per_revolution,
     };
     let t0 = start.time;
     let transient_end = t0 + run_settings.transient_revolutions * period;
     let z = model.balls.count;
-    let spread_limit = model.scenario.cosim.instability.orbit_radius_spread_limit;
+    let spread_limit = model.cosim.instability.orbit_radius_spread_limit;
     let mut stats = SummarySink::new(z, transient_end);
     let mut stability = StabilitySink::new(
         z,

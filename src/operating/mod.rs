@@ -92,18 +92,6 @@ struct RingShifts {
     fit_pressure: f64,
 }
 
-/// Inner and outer radius of the annulus equivalent to the inner ring's grooved section (the
-/// module docs): the land radius less the groove's segment area over the ring width, m.
-pub fn inner_ring_section(model: &Model) -> [f64; 2] {
-    let ring = &model.inner_ring;
-    let depth = 0.5 * ring.land_diameter - 0.5 * model.grooves.inner_groove_bottom_diameter();
-    let area = geometry::groove_segment_area(model.grooves.inner_groove_radius(), depth);
-    [
-        0.5 * ring.bore,
-        0.5 * ring.land_diameter - area / ring.width,
-    ]
-}
-
 /// The inner ring as an annulus from its bore to the equivalent outer radius, pressed on the
 /// shaft, turning at `omega`.
 fn inner_ring_shifts(
@@ -114,7 +102,7 @@ fn inner_ring_shifts(
     let ring = &model.inner_ring;
     let m = &ring.material;
     let groove_radius = 0.5 * model.grooves.inner_groove_bottom_diameter();
-    let [a, b] = inner_ring_section(model);
+    let [a, b] = model.inner_ring_section();
     let spin = |r: f64| -> Result<f64, ElasticError> {
         if options.ring_growth {
             elastic::rotating_annulus_radial_displacement(

@@ -74,7 +74,7 @@ pub enum Start<'a> {
 }
 
 impl Recorder {
-    /// A recorder writing into `dir` what `model.scenario.output` asks for.
+    /// A recorder writing into `dir` what `model.output` asks for.
     pub fn create(
         dir: &Path,
         model: &Model,
@@ -83,8 +83,8 @@ impl Recorder {
         recording_id: &str,
         start: Start<'_>,
     ) -> Result<Self, RecordError> {
-        let o = &model.scenario.output;
-        let name = &model.scenario.name;
+        let o = &model.output;
+        let name = &model.name;
         let time_offset = match start {
             Start::New => 0.0,
             Start::Resumed(p) => p.records.iter().map(|r| r.simulated_time_s).sum(),

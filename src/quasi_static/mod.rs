@@ -13,7 +13,7 @@ pub mod ball;
 pub mod kinematics;
 pub mod newton;
 
-use crate::contact::hertz::{HertzError, effective_modulus};
+use crate::contact::hertz::HertzError;
 use crate::model::Model;
 use crate::model::OperatingPoint;
 use crate::operating::{OperatingGeometry, elastic::ElasticError};
@@ -129,17 +129,7 @@ struct Problem<'a> {
 
 /// Solve the quasi-static equilibrium at operating point `op`.
 pub fn solve(model: &Model, op: &OperatingPoint) -> Result<Solution, QuasiStaticError> {
-    let s = &model.scenario;
-    let geometry = OperatingGeometry::new(model, op, &s.operating_geometry)?;
-    let m = &s.materials;
-    let e_star = |race: &crate::scenario::Material| {
-        effective_modulus(
-            m.ball.elastic_modulus_pa,
-            m.ball.poisson_ratio,
-            race.elastic_modulus_pa,
-            race.poisson_ratio,
-        )
-    };
+    let geometry = OperatingGeometry::new(model, op, &model.operating_geometry)?;
     let ctx = BallContext {
         ball_diameter: model.balls.diameter,
         ball_mass: model.balls.mass,
@@ -147,9 +137,9 @@ pub fn solve(model: &Model, op: &OperatingPoint) -> Result<Solution, QuasiStatic
         pitch_diameter: model.grooves.pitch_diameter,
         inner_curvature_factor: model.grooves.inner_curvature_factor,
         outer_curvature_factor: model.grooves.outer_curvature_factor,
-        inner_e_star: e_star(&m.inner_race),
-        outer_e_star: e_star(&m.outer_race),
-        race_control: s.quasi_static.race_control,
+        inner_e_star: model.contact_moduli.inner_race,
+        outer_e_star: model.contact_moduli.outer_race,
+        race_control: model.quasi_static.race_control,
         inner_speed: op.shaft_speed,
         outer_speed: op.outer_race_speed,
     };
@@ -172,9 +162,9 @@ pub fn solve(model: &Model, op: &OperatingPoint) -> Result<Solution, QuasiStatic
         ctx,
         azimuths,
         force_scale,
-        tolerance: s.quasi_static.relative_force_tolerance,
+        tolerance: model.quasi_static.relative_force_tolerance,
     };
-    problem.solve(s.quasi_static.max_iterations)
+    problem.solve(model.quasi_static.max_iterations)
 }
 
 impl Problem<'_> {
