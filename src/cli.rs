@@ -3,7 +3,30 @@
 
 use cagewear::scenario::{self, LoadedScenario};
 use clap::{Args, Parser, Subcommand};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+
+/// Print a line to stdout, ignoring a closed pipe (`cagewear ... | head` must not panic).
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout(), $($arg)*);
+    }};
+}
+
+/// Print to stdout without a newline, ignoring a closed pipe.
+macro_rules! say_raw {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = write!(std::io::stdout(), $($arg)*);
+    }};
+}
+
+// One module a command; declared after the macros, which they use.
+mod check;
+mod dynamics;
+mod mesh;
+mod quasi_static;
+mod run;
 
 #[derive(Parser)]
 #[command(
@@ -78,18 +101,18 @@ enum Command {
 pub fn run() -> i32 {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Check(input) => load(&input).and_then(|s| commands::check(&s)),
+        Command::Check(input) => load(&input).and_then(|s| check::check(&s)),
         Command::QuasiStatic { input, json } => {
-            load(&input).and_then(|s| commands::quasi_static(&s, json))
+            load(&input).and_then(|s| quasi_static::quasi_static(&s, json))
         }
         Command::Dynamics {
             input,
             out,
             revolutions,
-        } => load(&input).and_then(|s| commands::dynamics(&s, &out, revolutions, cli.quiet)),
-        Command::Mesh { input, out } => load(&input).and_then(|s| commands::mesh(&s, &out)),
+        } => load(&input).and_then(|s| dynamics::dynamics(&s, &out, revolutions, cli.quiet)),
+        Command::Mesh { input, out } => load(&input).and_then(|s| mesh::mesh(&s, &out)),
         Command::Run { input, out, resume } => {
-            load(&input).and_then(|s| commands::run(&s, &out, resume, cli.quiet))
+            load(&input).and_then(|s| run::run(&s, &out, resume, cli.quiet))
         }
     };
     match result {
@@ -127,4 +150,32 @@ fn load(input: &ScenarioArgs) -> Result<LoadedScenario, Failure> {
     scenario::load(&input.scenario, &input.set).map_err(Failure::input)
 }
 
-mod commands;
+/// Create the output directory `out` (and its parents).
+fn create_dir(out: &Path) -> Result<(), Failure> {
+    std::fs::create_dir_all(out)
+        .map_err(|e| Failure::run(format!("cannot create {}: {e}", out.display())))
+}
+
+/// Create `out` and write the resolved scenario into it, `scenario.resolved.toml`; returns its
+/// text, which the recordings carry too.
+fn write_resolved_scenario(loaded: &LoadedScenario, out: &Path) -> Result<String, Failure> {
+    create_dir(out)?;
+    let text = toml::to_string_pretty(&loaded.scenario)
+        .map_err(|e| Failure::run(format!("cannot write the scenario: {e}")))?;
+    write(&out.join("scenario.resolved.toml"), &text)?;
+    Ok(text)
+}
+
+/// Write a file whole ([`cagewear::output::write_whole`]).
+fn write(path: &Path, text: &str) -> Result<(), Failure> {
+    cagewear::output::write_whole(path, text)
+        .map_err(|e| Failure::run(format!("cannot write {}: {e}", path.display())))
+}
+
+/// The closing lines: every file and folder the command wrote.
+fn say_written(paths: &[PathBuf]) {
+    say!("wrote:");
+    for p in paths {
+        say!("  {}", p.display());
+    }
+}

@@ -1,0 +1,246 @@
+//! `dynamics`: one fast-loop run at the scenario's operating point.
+
+use super::{Failure, say_written, write, write_resolved_scenario};
+use cagewear::dynamics;
+use cagewear::model::Model;
+use cagewear::output::Fanout;
+use cagewear::output::progress::Bars;
+use cagewear::output::recorder::{self, Recorder};
+use cagewear::output::stability::Stability;
+use cagewear::output::wear_rates::WearRatesSink;
+use cagewear::scenario::LoadedScenario;
+use cagewear::wear::map::{WearMap, WearMapSink};
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// `dynamics`: the fast loop at the scenario's operating point; writes `summary.json` and the
+/// resolved scenario into `out`. On a numerical failure it still writes the summary of what ran
+/// and `failure.json` with the diagnostic and the last good state.
+pub fn dynamics(
+    loaded: &LoadedScenario,
+    out: &Path,
+    revolutions: Option<f64>,
+    quiet: bool,
+) -> Result<(), Failure> {
+    let model = Model::from_loaded(loaded);
+    let run = &loaded.scenario.run;
+    let revolutions = match revolutions {
+        Some(n) if n.is_finite() && n > run.transient_revolutions => n,
+        Some(n) => {
+            return Err(Failure::input(format!(
+                "--revolutions {n}: must be a finite number above run.transient_revolutions = {}",
+                run.transient_revolutions
+            )));
+        }
+        None => run.revolutions,
+    };
+    let scenario_text = write_resolved_scenario(loaded, out)?;
+
+    let wall = std::time::Instant::now();
+    let setup = dynamics::Setup::new(&model, &model.operating).map_err(|e| match e {
+        // A mesh file the scenario names that is not a valid surface is bad input.
+        dynamics::DynamicsError::Surfaces(_) => Failure::input(e),
+        _ => Failure::run(e),
+    })?;
+    let period = dynamics::observed::shaft_period(&setup);
+    let mut recorder = Recorder::create(
+        out,
+        &model,
+        &setup.surfaces.at_rest,
+        &scenario_text,
+        &format!("cagewear-dynamics-{}", std::process::id()),
+        recorder::Start::New,
+    )
+    .map_err(Failure::run)?;
+    recorder.begin_run(recorder::RunInfo {
+        epoch: 0,
+        transient_end: run.transient_revolutions * period,
+        land_clearance_radial: 0.5 * setup.land_clearance,
+    });
+    let mut bars = Bars::new(quiet, None);
+    bars.begin_run(dynamics::observed::longest_run(&model, revolutions), period);
+    let observed = dynamics::observed::run_observed(
+        &model,
+        &setup,
+        &setup.start,
+        revolutions,
+        &mut Fanout {
+            sinks: vec![&mut recorder, &mut bars],
+        },
+    );
+    bars.finish();
+    // The files are closed whether the run ended or failed: what was recorded stays readable.
+    let recorded = recorder
+        .end_run(0.0)
+        .and_then(|()| recorder.finish(&[]))
+        .map_err(Failure::run);
+    let dynamics::observed::Observed {
+        outcome,
+        stats,
+        stability,
+        wear,
+        maps,
+    } = observed;
+    let wall_time = wall.elapsed().as_secs_f64();
+    let summary = |report: Option<&dynamics::RunReport>| {
+        let statistics = stats.statistics();
+        serde_json::json!({
+            "scenario": loaded.scenario.name,
+            "simulated_time_s": report.map(|r| r.simulated_time_s),
+            "shaft_revolutions": report.map(|r| r.shaft_revolutions),
+            "wall_time_s": wall_time,
+            "transient_revolutions": run.transient_revolutions,
+            "samples_after_transient": statistics.samples,
+            "integrator": report.map(|r| serde_json::json!({
+                "method": r.method,
+                "steps": r.integrator.steps,
+                "rejected_steps": r.integrator.rejected_steps,
+                "rhs_evaluations": r.integrator.rhs_evaluations,
+                "min_step_s": r.integrator.min_step_s,
+                "max_step_s": r.integrator.max_step_s,
+                "sample_evaluations": r.sample_evaluations,
+            })),
+            "balls": statistics.balls,
+            "power_loss_w": statistics.power_loss_w,
+            "wear_rates_m3_s": wear.rates(),
+            "wear_converged": wear.convergence(),
+            "wear_maps": map_summary(&maps),
+            "inner_race": { "position_mean_m": statistics.inner_race_position_mean_m },
+            "cage": cage_summary(&model, &setup, &stability.stability()),
+        })
+    };
+    match outcome {
+        Ok((report, _end)) => {
+            let text = serde_json::to_string_pretty(&summary(Some(&report)))
+                .map_err(|e| Failure::run(e.to_string()))?;
+            write(&out.join("summary.json"), &text)?;
+            say!(
+                "{:.1} shaft revolutions in {:.2} s wall ({:.1} rev/s); {} steps, {} rejected, {} right-hand sides",
+                report.shaft_revolutions,
+                wall_time,
+                report.shaft_revolutions / wall_time,
+                report.integrator.steps,
+                report.integrator.rejected_steps,
+                report.integrator.rhs_evaluations
+            );
+            say_raw!("{}", wear_table(&wear));
+            write_wear_maps(&maps, &out.join("wear_maps.json"))?;
+            let mut written = vec![out.join("summary.json"), out.join("wear_maps.json")];
+            written.extend(recorded?);
+            say_written(&written);
+            Ok(())
+        }
+        Err(error) => {
+            let text = serde_json::to_string_pretty(&summary(None))
+                .map_err(|e| Failure::run(e.to_string()))?;
+            write(&out.join("summary.json"), &text)?;
+            let state = match &error {
+                dynamics::DynamicsError::Integration { state, .. } => {
+                    serde_json::to_value(state).ok()
+                }
+                _ => None,
+            };
+            let failure =
+                serde_json::json!({ "error": error.to_string(), "last_good_state": state });
+            let text =
+                serde_json::to_string_pretty(&failure).map_err(|e| Failure::run(e.to_string()))?;
+            write(&out.join("failure.json"), &text)?;
+            let files = match recorded {
+                Ok(files) => files
+                    .iter()
+                    .map(|f| format!(", {}", f.display()))
+                    .collect::<String>(),
+                Err(e) => format!("; the recording failed too: {}", e.message),
+            };
+            Err(Failure::run(format!(
+                "{error}\n(wrote {} and {}{files})",
+                out.join("summary.json").display(),
+                out.join("failure.json").display()
+            )))
+        }
+    }
+}
+
+/// The wear maps' figures for `summary.json`: the deepest wear rate on each pocket and on the
+/// land, and the maps' integrals (which equal the interfaces' worn volumes over the same time).
+fn map_summary(maps: &WearMapSink) -> serde_json::Value {
+    let m = maps.map();
+    let t = m.time.max(f64::MIN_POSITIVE);
+    let deepest = |d: &[f64]| d.iter().cloned().fold(0.0, f64::max) / t;
+    serde_json::json!({
+        "averaged_over_s": m.time,
+        "pocket_max_depth_rate_m_s": m.pockets.iter().map(|d| deepest(d)).collect::<Vec<_>>(),
+        "land_max_depth_rate_m_s": deepest(&m.land),
+        "pocket_volume_rate_from_map_m3_s": m.pockets.iter().zip(&maps.pocket_areas).map(|(d, a)| WearMap::volume(d, a) / t).collect::<Vec<_>>(),
+        "land_volume_rate_from_map_m3_s": WearMap::volume(&m.land, &maps.land_areas) / t,
+    })
+}
+
+/// Per-face depth rates (m/s) of every pocket and of the land, for the outer loop and viewers.
+fn write_wear_maps(maps: &WearMapSink, path: &Path) -> Result<(), Failure> {
+    let m = maps.map();
+    let t = m.time.max(f64::MIN_POSITIVE);
+    let rates = serde_json::json!({
+        "unit": "m/s, worn depth rate per face; faces as in the pocket mesh (pocket frame) and the guide mesh (cage frame) at speed",
+        "averaged_over_s": m.time,
+        "pockets": m.pockets.iter().map(|d| d.iter().map(|h| h / t).collect::<Vec<_>>()).collect::<Vec<_>>(),
+        "land": m.land.iter().map(|h| h / t).collect::<Vec<_>>(),
+    });
+    let text = serde_json::to_string(&rates).map_err(|e| Failure::run(e.to_string()))?;
+    write(path, &text)
+}
+
+/// The steady wear rates as a table (mm^3 per hour, the unit an engineer budgets in).
+fn wear_table(wear: &WearRatesSink) -> String {
+    let r = wear.rates();
+    let c = wear.convergence();
+    let per_hour = |v: f64| v * 1e9 * 3600.0;
+    let mut out = format!(
+        "time-averaged wear rates over {:.4} s ({}):\n",
+        c.averaged_over_s,
+        if c.converged {
+            "settled".to_string()
+        } else {
+            format!("not settled: {}", c.unsettled.join(", "))
+        }
+    );
+    let _ = writeln!(out, "  {:<12} {:>14} {:>14}", "element", "m^3/s", "mm^3/h");
+    let mut row = |name: String, v: f64| {
+        let _ = writeln!(out, "  {name:<12} {v:>14.4e} {:>14.6}", per_hour(v));
+    };
+    for (j, v) in r.balls.iter().enumerate() {
+        row(format!("ball {j}"), *v);
+    }
+    row("inner race".into(), r.inner_race);
+    row("outer race".into(), r.outer_race);
+    for (j, v) in r.cage_pockets.iter().enumerate() {
+        row(format!("pocket {j}"), *v);
+    }
+    row("cage land".into(), r.cage_land);
+    row("cage total".into(), r.cage_total);
+    out
+}
+
+/// The `cage` section of `summary.json`.
+fn cage_summary(model: &Model, setup: &dynamics::Setup, s: &Stability) -> serde_json::Value {
+    serde_json::json!({
+        "mass_kg": model.cage_mass(),
+        "speed_mean_rad_s": s.speed_mean_rad_s,
+        "whirl_speed_mean_rad_s": s.whirl_speed_mean_rad_s,
+        "whirl_ratio": s.whirl_ratio,
+        "orbit_radius_mean_m": s.orbit_radius_mean_m,
+        "orbit_radius_std_m": s.orbit_radius_std_m,
+        "orbit_shape": s.orbit_shape,
+        "operating_land_clearance_diametral_m": setup.land_clearance,
+        "bore_growth_m": setup.cage_growth.bore_shift_m,
+        "land_contact_fraction": s.land_contact_fraction,
+        "land_force_mean_n": s.land_force_mean_n,
+        "land_force_std_n": s.land_force_std_n,
+        "pocket_force_peak_n": s.pocket_force_peak_n,
+        "pocket_force_mean_n": s.pocket_force_mean_n,
+        "pocket_collisions": s.pocket_collisions,
+        "pocket_collisions_per_revolution": s.pocket_collisions_per_revolution,
+        "stable": s.stable,
+        "stability_criterion": s.criterion,
+    })
+}
