@@ -25,6 +25,7 @@
 //! | [`geometry`] | triangle meshes of pockets and guide surfaces: generation, OBJ, validation, parry3d queries |
 //! | [`wear`] | wear laws and the wear maps on the meshes |
 //! | [`output`] | the sink trait the run hands samples to; summary, stability and wear-rate statistics |
+//! | [`observed`] | what an observed fast-loop run found, as typed summaries (`dynamics`' `summary.json`) |
 //! | [`cosim`] | the outer loop: wear epochs over the duty cycle, material removal, life, instability onset, checkpoints |
 //!
 //! The layout follows `DESIGN.md` with one addition: `operating/` is a module of its own, not a
@@ -56,6 +57,7 @@ pub mod dynamics;
 pub mod geometry;
 pub mod interfaces;
 pub mod model;
+pub mod observed;
 pub mod operating;
 pub mod output;
 pub mod quasi_static;

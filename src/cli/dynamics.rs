@@ -3,13 +3,13 @@
 use super::{Failure, say_written, write, write_resolved_scenario};
 use cagewear::dynamics;
 use cagewear::model::Model;
+use cagewear::observed::dynamics_summary::DynamicsSummary;
 use cagewear::output::Fanout;
 use cagewear::output::progress::Bars;
 use cagewear::output::recorder::{self, Recorder};
-use cagewear::output::stability::Stability;
 use cagewear::output::wear_rates::WearRatesSink;
 use cagewear::scenario::LoadedScenario;
-use cagewear::wear::map::{WearMap, WearMapSink};
+use cagewear::wear::map::WearMapSink;
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -74,46 +74,13 @@ pub fn dynamics(
         .end_run(0.0)
         .and_then(|()| recorder.finish(&[]))
         .map_err(Failure::run);
-    let dynamics::observed::Observed {
-        outcome,
-        stats,
-        stability,
-        wear,
-        maps,
-    } = observed;
     let wall_time = wall.elapsed().as_secs_f64();
-    let summary = |report: Option<&dynamics::RunReport>| {
-        let statistics = stats.statistics();
-        serde_json::json!({
-            "scenario": loaded.scenario.name,
-            "simulated_time_s": report.map(|r| r.simulated_time_s),
-            "shaft_revolutions": report.map(|r| r.shaft_revolutions),
-            "wall_time_s": wall_time,
-            "transient_revolutions": run.transient_revolutions,
-            "samples_after_transient": statistics.samples,
-            "integrator": report.map(|r| serde_json::json!({
-                "method": r.method,
-                "steps": r.integrator.steps,
-                "rejected_steps": r.integrator.rejected_steps,
-                "rhs_evaluations": r.integrator.rhs_evaluations,
-                "min_step_s": r.integrator.min_step_s,
-                "max_step_s": r.integrator.max_step_s,
-                "sample_evaluations": r.sample_evaluations,
-            })),
-            "balls": statistics.balls,
-            "power_loss_w": statistics.power_loss_w,
-            "wear_rates_m3_s": wear.rates(),
-            "wear_converged": wear.convergence(),
-            "wear_maps": map_summary(&maps),
-            "inner_race": { "position_mean_m": statistics.inner_race_position_mean_m },
-            "cage": cage_summary(&model, &setup, &stability.stability()),
-        })
-    };
-    match outcome {
+    // The summary of what ran, whether the run ended or failed.
+    let summary = DynamicsSummary::new(&model, &setup, &observed, wall_time);
+    let text = serde_json::to_string_pretty(&summary).map_err(|e| Failure::run(e.to_string()))?;
+    write(&out.join("summary.json"), &text)?;
+    match observed.outcome {
         Ok((report, _end)) => {
-            let text = serde_json::to_string_pretty(&summary(Some(&report)))
-                .map_err(|e| Failure::run(e.to_string()))?;
-            write(&out.join("summary.json"), &text)?;
             say!(
                 "{:.1} shaft revolutions in {:.2} s wall ({:.1} rev/s); {} steps, {} rejected, {} right-hand sides",
                 report.shaft_revolutions,
@@ -123,17 +90,14 @@ pub fn dynamics(
                 report.integrator.rejected_steps,
                 report.integrator.rhs_evaluations
             );
-            say_raw!("{}", wear_table(&wear));
-            write_wear_maps(&maps, &out.join("wear_maps.json"))?;
+            say_raw!("{}", wear_table(&observed.wear));
+            write_wear_maps(&observed.maps, &out.join("wear_maps.json"))?;
             let mut written = vec![out.join("summary.json"), out.join("wear_maps.json")];
             written.extend(recorded?);
             say_written(&written);
             Ok(())
         }
         Err(error) => {
-            let text = serde_json::to_string_pretty(&summary(None))
-                .map_err(|e| Failure::run(e.to_string()))?;
-            write(&out.join("summary.json"), &text)?;
             let state = match &error {
                 dynamics::DynamicsError::Integration { state, .. } => {
                     serde_json::to_value(state).ok()
@@ -159,21 +123,6 @@ pub fn dynamics(
             )))
         }
     }
-}
-
-/// The wear maps' figures for `summary.json`: the deepest wear rate on each pocket and on the
-/// land, and the maps' integrals (which equal the interfaces' worn volumes over the same time).
-fn map_summary(maps: &WearMapSink) -> serde_json::Value {
-    let m = maps.map();
-    let t = m.time.max(f64::MIN_POSITIVE);
-    let deepest = |d: &[f64]| d.iter().cloned().fold(0.0, f64::max) / t;
-    serde_json::json!({
-        "averaged_over_s": m.time,
-        "pocket_max_depth_rate_m_s": m.pockets.iter().map(|d| deepest(d)).collect::<Vec<_>>(),
-        "land_max_depth_rate_m_s": deepest(&m.land),
-        "pocket_volume_rate_from_map_m3_s": m.pockets.iter().zip(&maps.pocket_areas).map(|(d, a)| WearMap::volume(d, a) / t).collect::<Vec<_>>(),
-        "land_volume_rate_from_map_m3_s": WearMap::volume(&m.land, &maps.land_areas) / t,
-    })
 }
 
 /// Per-face depth rates (m/s) of every pocket and of the land, for the outer loop and viewers.
@@ -219,28 +168,4 @@ fn wear_table(wear: &WearRatesSink) -> String {
     row("cage land".into(), r.cage_land);
     row("cage total".into(), r.cage_total);
     out
-}
-
-/// The `cage` section of `summary.json`.
-fn cage_summary(model: &Model, setup: &dynamics::Setup, s: &Stability) -> serde_json::Value {
-    serde_json::json!({
-        "mass_kg": model.cage_mass(),
-        "speed_mean_rad_s": s.speed_mean_rad_s,
-        "whirl_speed_mean_rad_s": s.whirl_speed_mean_rad_s,
-        "whirl_ratio": s.whirl_ratio,
-        "orbit_radius_mean_m": s.orbit_radius_mean_m,
-        "orbit_radius_std_m": s.orbit_radius_std_m,
-        "orbit_shape": s.orbit_shape,
-        "operating_land_clearance_diametral_m": setup.land_clearance,
-        "bore_growth_m": setup.cage_growth.bore_shift_m,
-        "land_contact_fraction": s.land_contact_fraction,
-        "land_force_mean_n": s.land_force_mean_n,
-        "land_force_std_n": s.land_force_std_n,
-        "pocket_force_peak_n": s.pocket_force_peak_n,
-        "pocket_force_mean_n": s.pocket_force_mean_n,
-        "pocket_collisions": s.pocket_collisions,
-        "pocket_collisions_per_revolution": s.pocket_collisions_per_revolution,
-        "stable": s.stable,
-        "stability_criterion": s.criterion,
-    })
 }

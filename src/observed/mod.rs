@@ -1,0 +1,3 @@
+//! What a fast-loop run with the standard observers found, as the outputs report it.
+
+pub mod dynamics_summary;
