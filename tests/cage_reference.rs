@@ -58,6 +58,38 @@ fn cage_growth_matches_the_rotating_annulus() {
     assert!(bore > 100e-6 && bore < 150e-6, "bore growth {bore} m");
 }
 
+/// `check` prints the operating land clearance the dynamics run with (the cage grown at the
+/// quasi-static balls' mean orbital speed, as the fast loop starts), to the 0.1 um it prints,
+/// at the reference speed and at another.
+#[test]
+fn check_prints_the_land_clearance_the_dynamics_use() {
+    let scenario = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/reference.toml");
+    for overrides in [&[][..], &["operating.shaft_speed_rpm=40000"]] {
+        let m = model(overrides);
+        let setup = Setup::new(&m, &m.operating).unwrap();
+        let mut command = std::process::Command::new(env!("CARGO_BIN_EXE_cagewear"));
+        command.arg("check").arg(&scenario);
+        for o in overrides {
+            command.args(["--set", o]);
+        }
+        let out = command.output().unwrap();
+        assert!(out.status.success(), "{overrides:?}: {out:?}");
+        let stdout = String::from_utf8(out.stdout).unwrap();
+        // The last of the two land-clearance lines is the one at speed.
+        let printed = stdout
+            .lines()
+            .filter(|l| l.contains("guide land clearance"))
+            .last()
+            .and_then(|l| l.split_whitespace().nth(4))
+            .unwrap_or_else(|| panic!("{overrides:?}: no land clearance in\n{stdout}"));
+        assert_eq!(
+            printed,
+            format!("{:.4}", setup.land_clearance * 1e3),
+            "{overrides:?}"
+        );
+    }
+}
+
 /// The pocket contact on the generated mesh against the analytic ball in a cylinder: a ball of
 /// radius `R_b` whose centre is offset `s` from the axis of a pocket of radius `R_c` presses
 /// `delta = s + R_b - R_c` into the wall along the offset, with the Hertz load `K delta^1.5`.

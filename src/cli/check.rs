@@ -3,6 +3,7 @@
 use super::Failure;
 use cagewear::model::Model;
 use cagewear::operating::{self, OperatingGeometry};
+use cagewear::quasi_static;
 use cagewear::scenario::LoadedScenario;
 use std::fmt::Write as _;
 
@@ -27,14 +28,12 @@ fn derived_report(model: &Model) -> Result<String, Failure> {
     let um = |m: f64| m * 1e6;
     let mut out = String::from("# derived, at rest:\n");
     let op = model.operating;
-    let at_speed = OperatingGeometry::new(model, &op, &model.scenario.operating_geometry)
-        .map_err(Failure::run)?;
-    // The cage turns at about the ball orbital speed; the textbook rolling estimate is enough
-    // for its growth here (the quasi-static command gives the solved speeds).
-    let gamma = g.ball_diameter * at_speed.free_contact_angle_rad.cos() / g.pitch_diameter;
-    let cage_speed = 0.5 * (op.shaft_speed * (1.0 - gamma) + op.outer_race_speed * (1.0 + gamma));
-    let cage = operating::cage_growth(model, cage_speed, &model.scenario.operating_geometry)
-        .map_err(Failure::run)?;
+    // The cage's speed, and so its growth, come from the balls: solve for them as the dynamics
+    // start, so the land clearance here is the one they run with.
+    let solution = quasi_static::solve(model, &op)
+        .map_err(|e| Failure::run(format!("quasi-static start: {e}")))?;
+    let at_speed = &solution.operating_geometry;
+    let cage = operating::starting_cage(model, &solution).map_err(Failure::run)?;
     let rest = OperatingGeometry::new(
         model,
         &cagewear::model::OperatingPoint {
@@ -115,15 +114,18 @@ fn derived_report(model: &Model) -> Result<String, Failure> {
             "free contact angle            {:.3} deg",
             at_speed.free_contact_angle_rad.to_degrees()
         ),
-        format!("cage speed (rolling estimate) {:.1} rad/s", cage_speed),
+        format!(
+            "cage speed (mean ball orbit)  {:.1} rad/s",
+            cage.speed_rad_s
+        ),
         format!(
             "cage bore / rim growth        {:+.3} / {:+.3} um",
-            um(cage.bore_shift_m),
-            um(cage.rim_shift_m)
+            um(cage.growth.bore_shift_m),
+            um(cage.growth.rim_shift_m)
         ),
         format!(
             "guide land clearance          {:.4} mm diametral",
-            mm(operating::land_clearance(model, &at_speed, &cage))
+            mm(cage.land_clearance_m)
         ),
     ];
     for l in lines {

@@ -119,13 +119,13 @@ impl Setup {
         let cage_speed = start.cage.angular_velocity.x;
         let surfaces = CageSurfaces::from_rest(model, rest, cage_speed, options)?;
         let params = Params::new(model, op, &geometry, &surfaces)?;
-        let cage_growth = crate::operating::cage_growth(model, cage_speed, options)?;
-        let land_clearance = crate::operating::land_clearance(model, &geometry, &cage_growth);
+        // Its growth and land clearance at that speed, as `check` prints them.
+        let cage = crate::operating::starting_cage(model, &solution)?;
         Ok(Self {
             params,
             operating_geometry: geometry,
-            cage_growth,
-            land_clearance,
+            cage_growth: cage.growth,
+            land_clearance: cage.land_clearance_m,
             start,
             quasi_static: solution,
             surfaces,

@@ -260,12 +260,6 @@ impl State {
             })
             .collect::<Vec<_>>();
         let r = &solution.inner_race;
-        let cage_speed = solution
-            .ball_states
-            .iter()
-            .map(|s| s.speeds.orbital)
-            .sum::<f64>()
-            / z.max(1) as f64;
         Self {
             time: 0.0,
             balls,
@@ -283,7 +277,7 @@ impl State {
                 position: Vector3::zeros(),
                 velocity: Vector3::zeros(),
                 orientation: Quaternion::identity(),
-                angular_velocity: Vector3::new(cage_speed, 0.0, 0.0),
+                angular_velocity: Vector3::new(solution.mean_orbital_speed(), 0.0, 0.0),
             },
             wear: Wear::zero(z),
         }

@@ -22,6 +22,7 @@
 pub mod elastic;
 
 use crate::model::{Model, OperatingPoint, geometry};
+use crate::quasi_static::Solution;
 use crate::scenario::OperatingGeometryOptions;
 use elastic::{ElasticError, ThickCylinder};
 
@@ -305,4 +306,29 @@ pub fn land_clearance(model: &Model, geometry: &OperatingGeometry, cage: &CageGr
                 - (model.cage.outside_diameter + 2.0 * cage.rim_shift_m)
         }
     }
+}
+
+/// The cage as the fast loop starts it: turning at the speed the quasi-static balls orbit at,
+/// grown to that speed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StartingCage {
+    /// The balls' mean orbital speed, rad/s.
+    pub speed_rad_s: f64,
+    /// Its centrifugal growth at that speed, m.
+    pub growth: CageGrowth,
+    /// Diametral clearance between its guiding surface and the land at speed, m.
+    pub land_clearance_m: f64,
+}
+
+/// The cage at the start of the fast loop from the quasi-static `solution` at the operating
+/// point (the cage's speed is no input: the balls set it). The dynamics run with this land
+/// clearance and `check` prints it, so the two cannot disagree.
+pub fn starting_cage(model: &Model, solution: &Solution) -> Result<StartingCage, ElasticError> {
+    let speed = solution.mean_orbital_speed();
+    let growth = cage_growth(model, speed, &model.scenario.operating_geometry)?;
+    Ok(StartingCage {
+        speed_rad_s: speed,
+        growth,
+        land_clearance_m: land_clearance(model, &solution.operating_geometry, &growth),
+    })
 }

@@ -111,6 +111,17 @@ pub struct Solution {
     pub ball_states: Vec<BallState>,
 }
 
+impl Solution {
+    /// The balls' mean orbital speed, rad/s: the speed the cage starts the dynamics with.
+    pub fn mean_orbital_speed(&self) -> f64 {
+        self.ball_states
+            .iter()
+            .map(|s| s.speeds.orbital)
+            .sum::<f64>()
+            / self.ball_states.len().max(1) as f64
+    }
+}
+
 /// Smallest force residual a ball's equilibrium is solved to, N (see `Problem::balls`).
 const BALL_FORCE_FLOOR_N: f64 = 1e-8;
 
