@@ -2,24 +2,18 @@
 //! form, the pocket contact against the analytic ball-in-cylinder case, and the reference run
 //! with the free 6-DOF cage.
 
+mod common;
+
 use cagewear::dynamics::{self, RunLength, Setup};
 use cagewear::interfaces::ball_pocket::{self, PocketSettings};
 use cagewear::interfaces::ball_race::BallMotion;
 use cagewear::interfaces::cage_land::Pose;
-use cagewear::model::Model;
 use cagewear::output::Fanout;
 use cagewear::output::stability::StabilitySink;
 use cagewear::output::summary::SummarySink;
+use common::model;
 use nalgebra::{Matrix3, Vector3};
 use std::path::Path;
-
-fn model(overrides: &[&str]) -> Model {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/reference.toml");
-    let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
-    Model::from_loaded(
-        &cagewear::scenario::load(&path, &overrides).expect("reference scenario loads"),
-    )
-}
 
 /// Timoshenko & Goodier (Theory of Elasticity, 3rd ed., §32): a free rotating annulus,
 /// `u(r) = rho w^2 / (8E) [(3+nu)(1-nu)(a^2+b^2) r + (3+nu)(1+nu) a^2 b^2 / r - (1-nu^2) r^3]`,
@@ -63,7 +57,7 @@ fn cage_growth_matches_the_rotating_annulus() {
 /// at the reference speed and at another.
 #[test]
 fn check_prints_the_land_clearance_the_dynamics_use() {
-    let scenario = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/reference.toml");
+    let scenario = common::reference();
     for overrides in [&[][..], &["operating.shaft_speed_rpm=40000"]] {
         let m = model(overrides);
         let setup = Setup::new(&m, &m.operating).unwrap();
@@ -198,8 +192,7 @@ fn reference_runs_500_revolutions_with_the_free_cage() {
 /// triangle named.
 #[test]
 fn mesh_files_load_and_bad_ones_are_rejected() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let scenario = root.join("scenarios/reference.toml");
+    let scenario = common::reference();
     let run = |extra: &[&str], out: &Path| {
         let mut args = vec![
             "dynamics",
@@ -256,7 +249,7 @@ fn mesh_files_load_and_bad_ones_are_rejected() {
         assert!((p - q).abs() < 1e-6 * p, "{p} vs {q}");
     }
     // Flip the first triangle of the pocket mesh.
-    let text = std::fs::read_to_string(root.join("meshes/reference/pocket.obj")).unwrap();
+    let text = std::fs::read_to_string(common::repo("meshes/reference/pocket.obj")).unwrap();
     let mut flipped = false;
     let bad: String = text
         .lines()

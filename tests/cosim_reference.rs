@@ -1,7 +1,9 @@
 //! The wear co-simulation: resuming a killed run gives the uninterrupted result, pocket
 //! clearance grows with wear time, and without wear the geometry does not change.
 
-use std::path::{Path, PathBuf};
+mod common;
+
+use std::path::Path;
 use std::process::{Command, Stdio};
 
 /// Short epochs, so the tests run in seconds: the physics is the reference's.
@@ -14,14 +16,10 @@ const SHORT: &[&str] = &[
     "cosim.max_epochs=3",
 ];
 
-fn scenario() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/reference.toml")
-}
-
 fn args<'a>(out: &'a Path, extra: &[&'a str]) -> Vec<String> {
     let mut a = vec![
         "run".to_string(),
-        scenario().display().to_string(),
+        common::reference().display().to_string(),
         "--out".to_string(),
         out.display().to_string(),
     ];
@@ -190,9 +188,7 @@ fn zero_wear_coefficient_leaves_the_geometry_unchanged() {
     let checkpoint: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("checkpoint.json")).unwrap())
             .unwrap();
-    let path = scenario();
-    let loaded = cagewear::scenario::load(&path, &[]).unwrap();
-    let model = cagewear::model::Model::from_loaded(&loaded);
+    let model = common::model(&[]);
     let made =
         serde_json::to_value(cagewear::geometry::at_speed::CageSurfaces::as_made(&model).unwrap())
             .unwrap();

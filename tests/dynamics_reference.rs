@@ -1,18 +1,12 @@
 //! The fast loop against references: the quasi-static solution under pure thrust, energy
 //! conservation without friction or damping, and the reference run of 200 revolutions.
 
+mod common;
+
 use cagewear::dynamics::{self, Equations, RunLength, Setup, State, integrator};
-use cagewear::model::Model;
 use cagewear::output::MemorySink;
 use cagewear::output::summary::SummarySink;
-use std::path::Path;
-
-fn model(overrides: &[&str]) -> Model {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/reference.toml");
-    let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
-    let loaded = cagewear::scenario::load(&path, &overrides).expect("reference scenario loads");
-    Model::new(&loaded.scenario)
-}
+use common::model;
 
 /// Under pure thrust every ball runs alike, and the dynamic steady state matches the
 /// quasi-static equilibrium (Jones-Harris, outer race control) it started from.
@@ -222,7 +216,7 @@ fn reference_runs_200_revolutions() {
 #[test]
 fn numerical_failure_is_reported_and_leaves_readable_files() {
     let out = std::env::temp_dir().join(format!("cagewear-failure-{}", std::process::id()));
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/reference.toml");
+    let path = common::reference();
     let result = std::process::Command::new(env!("CARGO_BIN_EXE_cagewear"))
         .args([
             "dynamics",

@@ -15,9 +15,12 @@
 //! be found (searched: Harris' 218 angular-contact example at speed, Jones 1960, NASA TN D-7870
 //! and the 120-mm bore reports, OpenJones' example cases), so there is no such test here.
 
+mod common;
+
 use cagewear::contact::hertz::{Curvatures, HertzContact, effective_modulus, series_stiffness};
 use cagewear::model::Model;
 use cagewear::quasi_static::{self, Solution};
+use common::reference;
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 
@@ -27,20 +30,9 @@ const RIGID: [&str; 3] = [
     "operating_geometry.cage_growth=false",
 ];
 
-fn repo(path: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join(path)
-}
-
-fn reference() -> PathBuf {
-    repo("scenarios/reference.toml")
-}
-
 /// Load `path` with `overrides`, build the model and solve at its operating point.
 fn solve(path: &Path, overrides: &[&str]) -> (Model, Solution) {
-    let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
-    let loaded = cagewear::scenario::load(path, &overrides)
-        .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let model = Model::new(&loaded.scenario);
+    let model = common::model_of(path, overrides);
     let solution = quasi_static::solve(&model, &model.operating)
         .unwrap_or_else(|e| panic!("{overrides:?}: {e}"));
     (model, solution)

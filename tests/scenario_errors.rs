@@ -5,7 +5,9 @@
 //! file and checked through the `cagewear check` command. Every case names what the message must
 //! contain: the key, and words of what is valid.
 
-use std::path::{Path, PathBuf};
+mod common;
+
+use common::{reference, repo};
 use std::process::Command;
 
 fn cagewear(args: &[&str]) -> (i32, String, String) {
@@ -18,10 +20,6 @@ fn cagewear(args: &[&str]) -> (i32, String, String) {
         String::from_utf8_lossy(&out.stdout).into_owned(),
         String::from_utf8_lossy(&out.stderr).into_owned(),
     )
-}
-
-fn repo(path: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join(path)
 }
 
 /// Status 2, no panic, and every expected fragment in the message.
@@ -113,7 +111,7 @@ fn apply(reference: &str, edit: &Edit) -> String {
 
 #[test]
 fn invalid_values_name_key_value_and_what_is_valid() {
-    let reference = std::fs::read_to_string(repo("scenarios/reference.toml")).unwrap();
+    let reference = std::fs::read_to_string(reference()).unwrap();
     let edits = [
         Edit {
             section: "bearing",
@@ -267,7 +265,7 @@ fn invalid_values_name_key_value_and_what_is_valid() {
 
 #[test]
 fn bad_overrides_are_rejected_with_status_2() {
-    let reference = repo("scenarios/reference.toml");
+    let reference = reference();
     let r = reference.to_str().unwrap();
     let cases: &[(&[&str], &[&str])] = &[
         (
@@ -305,7 +303,7 @@ fn bad_overrides_are_rejected_with_status_2() {
 
 #[test]
 fn overrides_change_the_resolved_scenario() {
-    let reference = repo("scenarios/reference.toml");
+    let reference = reference();
     let (status, stdout, stderr) = cagewear(&[
         "check",
         reference.to_str().unwrap(),

@@ -1,20 +1,14 @@
 //! Wear over a dynamics run: the worn volumes against their rates, the maps against the
 //! volumes, and the proration in K that Archard's law allows.
 
+mod common;
+
 use cagewear::dynamics::{self, RunLength, Setup};
 use cagewear::model::Model;
 use cagewear::output::Fanout;
 use cagewear::output::wear_rates::WearRatesSink;
 use cagewear::wear::map::{WearMap, WearMapSink};
-use std::path::Path;
-
-fn model(overrides: &[&str]) -> Model {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/reference.toml");
-    let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
-    Model::from_loaded(
-        &cagewear::scenario::load(&path, &overrides).expect("reference scenario loads"),
-    )
-}
+use common::model;
 
 /// Rates and maps of a short run from the start (no transient, so both average over the same
 /// time).
