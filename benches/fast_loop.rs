@@ -8,25 +8,18 @@
 //! where the right-hand side's time goes (the balls' contacts against the cage's), with the
 //! pockets as made and with every pocket the worn fixture `meshes/reference/worn-pocket.obj`.
 
+mod common;
+
 use cagewear::dynamics::integrator::{Integrator, OdeSystem};
 use cagewear::dynamics::{self, Equations, RunLength, Setup, State};
 use cagewear::geometry::queries::WallMemory;
 use cagewear::interfaces::ball_race::BallMotion;
 use cagewear::interfaces::{ball_pocket, ball_race, cage_land};
-use cagewear::model::Model;
 use cagewear::output::summary::{SampleStatistics, SummarySink};
-use std::path::Path;
 use std::time::Instant;
 
-/// The reference scenario's model with `overrides` (`--set` forms).
-fn reference(overrides: &[String]) -> Model {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/reference.toml");
-    let loaded = cagewear::scenario::load(&path, overrides).expect("reference scenario");
-    Model::new(&loaded.scenario)
-}
-
 fn run(overrides: &[String], revolutions: f64) -> (SampleStatistics, dynamics::RunReport, f64) {
-    let model = reference(overrides);
+    let model = common::reference(overrides);
     let setup = Setup::new(&model, &model.operating).expect("setup");
     let transient = 0.25 * revolutions;
     let period = 2.0 * std::f64::consts::PI / model.operating.shaft_speed;
@@ -144,7 +137,7 @@ fn main() {
 
     let shares_revolutions = 10.0;
     cost_shares("pockets as made", &[], shares_revolutions);
-    let worn = Path::new(env!("CARGO_MANIFEST_DIR")).join("meshes/reference/worn-pocket.obj");
+    let worn = common::repo("meshes/reference/worn-pocket.obj");
     let worn_pockets = [format!("cage.pocket.mesh={:?}", worn.display().to_string())];
     let (_, worn_report, worn_wall) = run(&worn_pockets, revolutions);
     println!(
@@ -205,7 +198,7 @@ fn replay(calls: &[(f64, Vec<f64>)], template: &State, mut work: impl FnMut(&Sta
 /// and cage equations and the wear rates, less the kinematics that each family's replay
 /// computes again for itself (so it could come out a little below zero).
 fn cost_shares(label: &str, overrides: &[String], revolutions: f64) {
-    let model = reference(overrides);
+    let model = common::reference(overrides);
     let setup = Setup::new(&model, &model.operating).expect("setup");
     let p = &setup.params;
     let start = &setup.start;

@@ -5,11 +5,11 @@
 //!
 //! `cargo bench --bench pocket_query`
 
+mod common;
+
 use cagewear::geometry::mesh::{self, Mesh};
 use cagewear::geometry::queries::{PocketAxis, PocketQuery};
-use cagewear::model::Model;
 use cagewear::scenario::PocketShape;
-use std::path::Path;
 use std::time::Instant;
 
 /// A small deterministic generator (no dependency for a benchmark's sampling).
@@ -54,20 +54,17 @@ fn time_queries(q: &PocketQuery, centres: &[[f64; 3]], radius: f64) -> (f64, f64
 }
 
 fn main() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let loaded = cagewear::scenario::load(&root.join("scenarios/reference.toml"), &[])
-        .expect("reference scenario");
-    let model = Model::new(&loaded.scenario);
+    let model = common::reference(&[]);
     let radius = 0.5 * model.balls.diameter;
     let axis = PocketAxis::for_shape(PocketShape::Cylindrical);
     let meshes = [
         (
             "as made",
-            mesh::read_obj(root.join("meshes/reference/pocket.obj")).expect("pocket mesh"),
+            mesh::read_obj(common::repo("meshes/reference/pocket.obj")).expect("pocket mesh"),
         ),
         (
             "worn (reference run, epoch 48)",
-            mesh::read_obj(root.join("meshes/reference/worn-pocket.obj")).expect("worn mesh"),
+            mesh::read_obj(common::repo("meshes/reference/worn-pocket.obj")).expect("worn mesh"),
         ),
     ];
     println!("pocket query cost, one thread (ns per contacts() call):");

@@ -5,12 +5,13 @@
 //!
 //! `cargo bench --bench recording [-- REVOLUTIONS]` (default 40)
 
+mod common;
+
 use cagewear::dynamics::Setup;
 use cagewear::dynamics::observed::{run_observed, shaft_period};
 use cagewear::model::Model;
 use cagewear::output::Fanout;
 use cagewear::output::recorder::{Recorder, RunInfo, Start};
-use std::path::Path;
 use std::time::Instant;
 
 fn main() {
@@ -18,10 +19,8 @@ fn main() {
         .skip(1)
         .find_map(|a| a.parse().ok())
         .unwrap_or(40.0);
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let loaded = cagewear::scenario::load(&root.join("scenarios/reference.toml"), &[])
-        .expect("reference scenario");
-    let model = Model::new(&loaded.scenario);
+    let loaded = common::reference_scenario(&[]);
+    let model = Model::from_loaded(&loaded);
     let setup = Setup::new(&model, &model.operating).expect("setup");
     let scenario_text = toml::to_string_pretty(&loaded.scenario).expect("scenario text");
     let dir = std::env::temp_dir().join(format!("cagewear-bench-recording-{}", std::process::id()));
