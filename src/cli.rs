@@ -1,4 +1,6 @@
-//! Commands. Exit status: 0 done, 2 bad input (scenario or command line), 1 a run that failed
+//! The command line: its arguments, one module a command (`cli/check.rs`, `quasi_static.rs`,
+//! `dynamics.rs`, `mesh.rs`, `run.rs`), and what they share: printing, writing files, failures.
+//! Exit status: 0 done, 2 bad input (scenario or command line), 1 a run that failed
 //! numerically or could not write its output.
 
 use cagewear::scenario::{self, LoadedScenario};
