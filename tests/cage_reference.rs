@@ -2,24 +2,18 @@
 //! form, the pocket contact against the analytic ball-in-cylinder case, and the reference run
 //! with the free 6-DOF cage.
 
+mod common;
+
 use cagewear::dynamics::observe::Fanout;
 use cagewear::dynamics::{self, RunLength, Setup};
 use cagewear::interfaces::ball_pocket::{self, PocketSettings};
 use cagewear::interfaces::ball_race::BallMotion;
 use cagewear::interfaces::cage_land::Pose;
-use cagewear::model::Model;
 use cagewear::observed::summary::SummarySink;
 use cagewear::stability::StabilitySink;
+use common::model;
 use nalgebra::{Matrix3, Vector3};
 use std::path::Path;
-
-fn model(overrides: &[&str]) -> Model {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/reference.toml");
-    let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
-    Model::from_loaded(
-        &cagewear::scenario::load(&path, &overrides).expect("reference scenario loads"),
-    )
-}
 
 /// Timoshenko & Goodier (Theory of Elasticity, 3rd ed., §32): a free rotating annulus,
 /// `u(r) = rho w^2 / (8E) [(3+nu)(1-nu)(a^2+b^2) r + (3+nu)(1+nu) a^2 b^2 / r - (1-nu^2) r^3]`,
@@ -56,6 +50,38 @@ fn cage_growth_matches_the_rotating_annulus() {
     }
     let bore = cagewear::operating::cage_radial_displacement(&m, omega, &options, a).unwrap();
     assert!(bore > 100e-6 && bore < 150e-6, "bore growth {bore} m");
+}
+
+/// `check` prints the operating land clearance the dynamics run with (the cage grown at the
+/// quasi-static balls' mean orbital speed, as the fast loop starts), to the 0.1 um it prints,
+/// at the reference speed and at another.
+#[test]
+fn check_prints_the_land_clearance_the_dynamics_use() {
+    let scenario = common::reference();
+    for overrides in [&[][..], &["operating.shaft_speed_rpm=40000"]] {
+        let m = model(overrides);
+        let setup = Setup::new(&m, &m.operating).unwrap();
+        let mut command = std::process::Command::new(env!("CARGO_BIN_EXE_cagewear"));
+        command.arg("check").arg(&scenario);
+        for o in overrides {
+            command.args(["--set", o]);
+        }
+        let out = command.output().unwrap();
+        assert!(out.status.success(), "{overrides:?}: {out:?}");
+        let stdout = String::from_utf8(out.stdout).unwrap();
+        // The last of the two land-clearance lines is the one at speed.
+        let printed = stdout
+            .lines()
+            .filter(|l| l.contains("guide land clearance"))
+            .last()
+            .and_then(|l| l.split_whitespace().nth(4))
+            .unwrap_or_else(|| panic!("{overrides:?}: no land clearance in\n{stdout}"));
+        assert_eq!(
+            printed,
+            format!("{:.4}", setup.land_clearance * 1e3),
+            "{overrides:?}"
+        );
+    }
 }
 
 /// The pocket contact on the generated mesh against the analytic ball in a cylinder: a ball of
@@ -166,8 +192,7 @@ fn reference_runs_500_revolutions_with_the_free_cage() {
 /// triangle named.
 #[test]
 fn mesh_files_load_and_bad_ones_are_rejected() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let scenario = root.join("scenarios/reference.toml");
+    let scenario = common::reference();
     let run = |extra: &[&str], out: &Path| {
         let mut args = vec![
             "dynamics",
@@ -224,7 +249,7 @@ fn mesh_files_load_and_bad_ones_are_rejected() {
         assert!((p - q).abs() < 1e-6 * p, "{p} vs {q}");
     }
     // Flip the first triangle of the pocket mesh.
-    let text = std::fs::read_to_string(root.join("meshes/reference/pocket.obj")).unwrap();
+    let text = std::fs::read_to_string(common::repo("meshes/reference/pocket.obj")).unwrap();
     let mut flipped = false;
     let bad: String = text
         .lines()

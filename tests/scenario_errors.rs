@@ -5,7 +5,9 @@
 //! file and checked through the `cagewear check` command. Every case names what the message must
 //! contain: the key, and words of what is valid.
 
-use std::path::{Path, PathBuf};
+mod common;
+
+use common::{reference, repo};
 use std::process::Command;
 
 fn cagewear(args: &[&str]) -> (i32, String, String) {
@@ -18,10 +20,6 @@ fn cagewear(args: &[&str]) -> (i32, String, String) {
         String::from_utf8_lossy(&out.stdout).into_owned(),
         String::from_utf8_lossy(&out.stderr).into_owned(),
     )
-}
-
-fn repo(path: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join(path)
 }
 
 /// Status 2, no panic, and every expected fragment in the message.
@@ -113,7 +111,7 @@ fn apply(reference: &str, edit: &Edit) -> String {
 
 #[test]
 fn invalid_values_name_key_value_and_what_is_valid() {
-    let reference = std::fs::read_to_string(repo("scenarios/reference.toml")).unwrap();
+    let reference = std::fs::read_to_string(reference()).unwrap();
     let edits = [
         Edit {
             section: "bearing",
@@ -267,7 +265,7 @@ fn invalid_values_name_key_value_and_what_is_valid() {
 
 #[test]
 fn bad_overrides_are_rejected_with_status_2() {
-    let reference = repo("scenarios/reference.toml");
+    let reference = reference();
     let r = reference.to_str().unwrap();
     let cases: &[(&[&str], &[&str])] = &[
         (
@@ -305,7 +303,7 @@ fn bad_overrides_are_rejected_with_status_2() {
 
 #[test]
 fn overrides_change_the_resolved_scenario() {
-    let reference = repo("scenarios/reference.toml");
+    let reference = reference();
     let (status, stdout, stderr) = cagewear(&[
         "check",
         reference.to_str().unwrap(),
@@ -331,5 +329,30 @@ fn both_reference_scenarios_check_clean() {
         let (status, stdout, stderr) = cagewear(&["check", repo(file).to_str().unwrap()]);
         assert_eq!(status, 0, "{file}: {stderr}");
         assert!(stdout.contains("diametral clearance"), "{file}: {stdout}");
+    }
+}
+
+/// A mesh file the scenario names is read and validated when the scenario loads: a missing
+/// file and a file that is no closed-enough surface (one triangle facing the wrong way) stop
+/// `check` with status 2 and the file's name, before any work.
+#[test]
+fn bad_mesh_files_fail_at_load_with_status_2() {
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join(format!("bad-mesh-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    // One triangle far from the pocket, its normal pointing away from the pocket axis.
+    let wrong = dir.join("wrong-way.obj");
+    std::fs::write(&wrong, "v 10 0 -1\nv 10 1 1\nv 10 -1 1\nf 1 2 3\n").unwrap();
+    let reference = reference();
+    for (file, fragment) in [
+        (dir.join("missing.obj"), "missing.obj"),
+        (wrong.clone(), "wrong-way.obj"),
+    ] {
+        let set = format!("cage.pocket.mesh={}", file.display());
+        assert_input_error(
+            &["check", reference.to_str().unwrap(), "--set", &set],
+            &[fragment],
+            &set,
+        );
     }
 }

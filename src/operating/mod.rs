@@ -294,3 +294,31 @@ pub fn land_clearance(model: &Model, geometry: &OperatingGeometry, cage: &CageGr
         }
     }
 }
+
+/// The cage turning at a speed, grown to it, and its land clearance.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CageAtSpeed {
+    /// rad/s
+    pub speed_rad_s: f64,
+    /// Its centrifugal growth at that speed, m.
+    pub growth: CageGrowth,
+    /// Diametral clearance between its guiding surface and the land at speed, m.
+    pub land_clearance_m: f64,
+}
+
+/// The cage turning at `speed` (rad/s) with the rings at `geometry`: its growth and its land
+/// clearance. The fast loop starts the cage at the quasi-static balls' mean orbital speed
+/// ([`crate::quasi_static::Solution::mean_orbital_speed`]), and `check` prints the clearance
+/// at that same speed, so the two cannot disagree.
+pub fn cage_at_speed(
+    model: &Model,
+    geometry: &OperatingGeometry,
+    speed: f64,
+) -> Result<CageAtSpeed, ElasticError> {
+    let growth = cage_growth(model, speed, &model.operating_geometry)?;
+    Ok(CageAtSpeed {
+        speed_rad_s: speed,
+        growth,
+        land_clearance_m: land_clearance(model, geometry, &growth),
+    })
+}
