@@ -8,30 +8,69 @@
 //! ## Architecture
 //!
 //! ```text
-//! scenario (TOML) --load, --set, validate--> Model (immutable) --+--> quasi_static (start, checks)
-//!                                                                 +--> dynamics (fast loop) --> output sinks
-//!                                                                 +--> cosim (slow loop): epochs, worn meshes fed back
+//! scenario (TOML) --load, --set, validate--> Model (compiled, immutable)
+//!     |                                         |
+//!     |        quasi_static: the starting equilibrium (and `cagewear quasi-static`)
+//!     |                                         v
+//!     |   dynamics: State --step--> State ...  (the fast loop; hands Samples to Sinks)
+//!     |        observers: observed::summary, stability, wear::rates, wear::map, output::recorder
+//!     |                                         v
+//!     |   cosim: epochs over the duty cycle: fast loop -> slow step -> removal -> verdicts
+//!     v                                         v
+//!   cli (one file a command)  <------  output: run.mcap, run.rrd, plots (writers only)
 //! ```
 //!
-//! | module | what it holds |
-//! |---|---|
-//! | [`scenario`] | the file format (the serde structs are the schema), `--set` overrides, validation, input errors |
-//! | [`model`] | the compiled bearing: groove geometry in metres, masses, materials, the operating point |
-//! | [`operating`] | operating geometry at speed: centrifugal ring and cage growth, interference fits |
-//! | [`contact`] | contact laws as pure functions: Hertz, traction curves, ellipse quadrature, Coulomb friction |
-//! | [`quasi_static`] | Jones-Harris equilibrium of balls and inner ring, the dynamics' starting state |
-//! | [`dynamics`] | the fast loop: state, equations of motion stage by stage, integrator, run loop |
-//! | [`interfaces`] | one module per contact interface: ball/race, ball/pocket, cage/land |
-//! | [`geometry`] | triangle meshes of pockets and guide surfaces: generation, OBJ, validation, parry3d queries |
-//! | [`wear`] | wear laws and the wear maps on the meshes |
-//! | [`output`] | the sink trait the run hands samples to; summary, stability and wear-rate statistics |
-//! | [`observed`] | what an observed fast-loop run found, as typed summaries (`dynamics`' `summary.json`) |
-//! | [`cosim`] | the outer loop: wear epochs over the duty cycle, material removal, life, instability onset, checkpoints |
+//! ### Layers
 //!
-//! The layout follows `DESIGN.md` with one addition: `operating/` is a module of its own, not a
-//! part of `model/`, because the operating geometry depends on the speed of each duty-cycle
-//! segment (and on the cage speed the dynamics find), while the Model is fixed for a run. The
-//! quasi-static solver and the dynamics both take their geometry from it.
+//! Each module names only modules of lower layers (checked by `tests/layers.rs`, which reads
+//! the sources; the one exception: the scenario's validation uses the model's groove
+//! geometry). Lowest first:
+//!
+//! | layer | module | what it holds |
+//! |---|---|---|
+//! | input | [`scenario`] | the file format (the serde structs are the schema), `--set` overrides, validation, input errors |
+//! | laws | [`contact`] | contact laws as pure functions: Hertz (`hertz`, `damped_hertz`), the land's elastic foundation (`winkler`), traction curves, ellipse quadrature, Coulomb friction, wear laws (`wear_law`) |
+//! | | [`files`], [`statistics`] | whole-file writes; running mean and variance |
+//! | model | [`model`] | the one compiled model: groove geometry in metres, masses and inertias, contact moduli and laws compiled for the hot path, the operating point, run options |
+//! | at speed | [`operating`] | operating geometry at speed: centrifugal ring and cage growth, fits, the land clearance |
+//! | geometry | [`geometry`] | cage meshes: generation, OBJ, validation, growth to speed (`at_speed`), the pocket query (`queries/`, the only code that names parry3d), the land's face search (`land_faces`), azimuth sectors |
+//! | interfaces | [`interfaces`] | one module per contact interface (`ball_race`, `ball_pocket`, `cage_land`): contact geometry -> law -> forces, moments, power, wear severity; the shared kinematics (`motion`) |
+//! | start | [`quasi_static`] | Jones-Harris equilibrium of balls and inner ring, the fast loop's starting state |
+//! | fast loop | [`dynamics`] | the state (`state`), the right-hand side stage by stage (`equations`), the integrator, the run loop, and what it hands its observers (`observe`) |
+//! | observers | [`wear`], [`stability`] | time-averaged wear rates and their convergence (`wear::rates`), wear maps on the meshes (`wear::map`); the cage's stability metrics and verdict |
+//! | a run | [`observed`] | a fast-loop run with every standard observer (`run_observed`), the summary statistics, the typed `summary.json` of `dynamics` |
+//! | slow loop | [`cosim`] | wear epochs over the duty cycle, material removal, clearances, life, instability onset, checkpoints |
+//! | writers | [`output`] | `run.mcap`, `run.rrd`, PNG plots, progress bars: they only read the records |
+//!
+//! ### The order of a step
+//!
+//! [`dynamics::Equations`]'s `derivative` (in `dynamics/equations.rs`) lists the stages:
+//! kinematics -> ball/race contacts -> pocket contacts -> land contact -> wear rates ->
+//! accelerations of balls, ring and cage, each a function that says what it reads and
+//! writes. The integrator ([`dynamics::integrator`]) calls it; [`dynamics::run`] steps to each
+//! sample time and hands the sample to the sinks. An epoch of the slow loop
+//! ([`cosim::run`]) reads as: fast loop -> clearances -> slow step -> removal -> record ->
+//! verdicts (onset, life) -> files.
+//!
+//! ### Where to change
+//!
+//! - **a contact law**: `contact/` (the pure function and its test against a reference); the
+//!   interface that calls it is in `interfaces/`; its compiled constants in `model/mod.rs`.
+//! - **a wear law**: `contact/wear_law.rs` (`Law::severity`); the scenario key in
+//!   `scenario/schema.rs` (`WearLaw`).
+//! - **an output channel**: `output/frames.rs` (the message types, one per channel), then the
+//!   writer (`output/mcap.rs`, `output/rerun.rs`, `output/plots.rs`).
+//! - **an integrator**: `dynamics/integrator.rs` (`Method`, its Butcher table), selected by
+//!   `integrator.method` in the scenario (`dynamics::integrator_settings`).
+//! - **a stage of the right-hand side**: `dynamics/equations.rs`; the state's packing in
+//!   `dynamics/state.rs` (`Layout`, the only place that knows the offsets).
+//!
+//! The layout follows `DESIGN.md` with these differences: `operating/` is a module of its
+//! own, not a part of `model/`, because the operating geometry depends on the speed of each
+//! duty-cycle segment (and on the cage speed the dynamics find), while the Model is fixed; the
+//! wear laws are contact laws (`contact/wear_law.rs`), so `wear/` holds only the fast loop's
+//! wear observers and `dynamics` does not depend on it; the stability verdict has its own
+//! module, `stability/`; `observed/` composes a run from the fast loop and its observers.
 //!
 //! ## Units
 //!
