@@ -7,12 +7,14 @@
 //! along it; spherical pocket `-2/(D + c)` both ways). The composite's modulus (1.7 GPa against
 //! the ball's 310 GPa) makes the contact soft and wide, but its penetrations stay micrometres,
 //! well inside Hertz's small-strain range for a glass-fibre/polyimide matrix. Damping: a fraction
-//! of the critical damping of the contact linearised at its deflection, with the ball's mass.
+//! of the critical damping of the contact linearised at its deflection, with the ball's mass
+//! ([`crate::contact::damped_hertz`], the law the ball/race contact uses too).
 //! Friction: Coulomb at the scenario's coefficient against the sliding velocity at the contact
 //! point, regularised ([`crate::contact::friction`]).
 
 use super::ball_race::BallMotion;
 use super::cage_land::Pose;
+use crate::contact::damped_hertz;
 use crate::contact::friction::coulomb;
 use crate::contact::hertz::{Curvatures, HertzContact, HertzError};
 use crate::geometry::generate::PocketFrame;
@@ -140,12 +142,14 @@ fn contact_with(
         let v_ball = ball.velocity + ball.angular_velocity.cross(&arm_ball);
         let v_cage = cage.velocity + cage.angular_velocity.cross(&wall);
         let v_rel = v_ball - v_cage;
-        let delta = c.penetration;
-        let sqrt_delta = delta.sqrt();
-        let damping = 2.0
-            * settings.damping_ratio
-            * (1.5 * settings.stiffness * sqrt_delta * settings.ball_mass).sqrt();
-        let load = (settings.stiffness * delta * sqrt_delta + damping * v_rel.dot(&n)).max(0.0);
+        // The approach grows at the ball's speed along n relative to the wall point.
+        let load = damped_hertz::normal_load(
+            settings.stiffness,
+            c.penetration,
+            v_rel.dot(&n),
+            settings.damping_ratio,
+            settings.ball_mass,
+        );
         if load <= 0.0 {
             continue;
         }

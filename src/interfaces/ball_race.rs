@@ -20,6 +20,7 @@
 //! `s_a = s0_a - eta dw.n - z dw.e_b`, `s_b = s0_b + xi dw.n + z dw.e_a`:
 //! rolling, spin about the normal and the curvature of the deformed surface.
 
+use crate::contact::damped_hertz;
 use crate::contact::hertz::{Curvatures, HertzContact, HertzError};
 use crate::contact::quadrature::EllipseQuadrature;
 use crate::contact::traction::TractionLaw;
@@ -316,15 +317,18 @@ pub fn contact(
     }
     let [stiffness, c_a, c_b] = groove.table.at(sin_alpha);
 
-    // Normal load: Hertz plus viscous damping at a fraction of the critical damping of the
-    // contact linearised at its deflection, dQ/d(delta) = 1.5 K delta^0.5, with the ball mass.
-    let sqrt_delta = approach.sqrt();
-    let elastic = stiffness * approach * sqrt_delta;
+    // Normal load: Hertz plus viscous damping with the ball mass (contact::damped_hertz). The
+    // approach grows as the ball centre moves along n relative to the groove's curvature
+    // centre, which moves with the race.
     let groove_velocity = race.velocity + race.angular_velocity.cross(&(centre - race.centre));
     let approach_rate = n.dot(&(ball.velocity - groove_velocity));
-    let damping =
-        2.0 * settings.damping_ratio * (1.5 * stiffness * sqrt_delta * settings.ball_mass).sqrt();
-    let load = (elastic + damping * approach_rate).max(0.0);
+    let load = damped_hertz::normal_load(
+        stiffness,
+        approach,
+        approach_rate,
+        settings.damping_ratio,
+        settings.ball_mass,
+    );
     if load <= 0.0 {
         return Some(ContactOutput {
             approach,
@@ -339,6 +343,8 @@ pub fn contact(
     let e_theta = Vector3::x().cross(&e_r_ball);
     let e_a = e_theta.cross(&n).normalize();
     let e_b = n.cross(&e_a);
+    // The ellipse follows the deformation: a = c_a sqrt(delta), b = c_b sqrt(delta) (HertzTable).
+    let sqrt_delta = approach.sqrt();
     let (a, b) = (c_a * sqrt_delta, c_b * sqrt_delta);
     let to_centre = 0.5 * (d - approach);
     let point = ball.position + to_centre * n;
