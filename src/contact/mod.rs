@@ -1,11 +1,13 @@
 //! Contact laws: pure functions of contact geometry and material, tested against references:
-//! Hertz point contact and its damped normal law, ball/race traction curves, the quadrature over
-//! the contact ellipse, Coulomb friction (wear laws join them).
+//! Hertz point contact and its damped normal law, the elastic-foundation (Winkler) law of the
+//! conformal land contact, ball/race traction curves, the quadrature over the contact ellipse,
+//! Coulomb friction (wear laws join them).
 //!
 //! | module | what it holds |
 //! |---|---|
 //! | [`hertz`] | Hertz point contact: ellipse, semi-axes, approach, pressure, stiffness `K` |
 //! | [`damped_hertz`] | the normal load `K delta^1.5` plus viscous damping, clamped at zero |
+//! | [`winkler`] | the elastic-foundation pressure `k delta` plus damping, and its modulus `k` |
 //! | [`traction`] | ball/race traction coefficient against sliding speed |
 //! | [`quadrature`] | the integration rule over the contact ellipse |
 //! | [`friction`] | regularised Coulomb friction |
@@ -15,3 +17,4 @@ pub mod friction;
 pub mod hertz;
 pub mod quadrature;
 pub mod traction;
+pub mod winkler;

@@ -20,6 +20,7 @@
 //! The last evaluation's contact outputs stay in [`Equations::contacts`] for the sinks.
 
 use super::state::{BALL_LEN, RING_LEN, State, wear_offset};
+use crate::contact::winkler;
 use crate::geometry::at_speed::CageSurfaces;
 use crate::geometry::generate::PocketFrame;
 use crate::geometry::queries::{PocketQuery, WallMemory};
@@ -206,7 +207,7 @@ impl Params {
         );
         let cage_mass = model.cage_mass();
         let land_settings = LandSettings {
-            foundation_modulus: LandSettings::foundation_modulus(
+            foundation_modulus: winkler::foundation_modulus(
                 m.cage.elastic_modulus_pa,
                 m.cage.poisson_ratio,
                 0.5 * (c.outside_diameter - c.inside_diameter),

@@ -7,14 +7,13 @@
 //! Normal law: the two surfaces are conformal (radii within 0.1 %), so Hertz's assumption of a
 //! small contact on large bodies fails; the cage's composite wall is modelled as an elastic
 //! foundation (Winkler) of its wall thickness `h`, pressed against the rigid steel land:
-//! `p = k delta`, `k = E (1 - nu) / ((1 + nu)(1 - 2 nu) h)`, the constrained-layer modulus over
-//! the layer thickness (Johnson, Contact Mechanics, 1985, §5.9, the elastic foundation model of
-//! conformal contact with a thin layer). Damping: a fraction of the critical damping of the
-//! whole contact (stiffness `k A` over the touching area `A`, with the cage mass), spread as a
-//! pressure. Friction: Coulomb, `mu p` against the local sliding velocity, regularised
+//! `p = k delta` at each face, with damping at a fraction of the critical damping of the whole
+//! contact, with the cage mass ([`crate::contact::winkler`]: the law, its modulus and its
+//! source). Friction: Coulomb, `mu p` against the local sliding velocity, regularised
 //! ([`crate::contact::friction`]).
 
 use crate::contact::friction::coulomb;
+use crate::contact::winkler;
 use nalgebra::{Matrix3, Vector3};
 
 /// The cage's guiding surface, face by face, cage frame.
@@ -89,18 +88,12 @@ pub struct Land {
 
 #[derive(Debug, Clone, Copy)]
 pub struct LandSettings {
-    /// Winkler foundation modulus, Pa/m.
+    /// Winkler foundation modulus of the cage wall, Pa/m
+    /// ([`crate::contact::winkler::foundation_modulus`]).
     pub foundation_modulus: f64,
     pub friction_coefficient: f64,
     pub damping_ratio: f64,
     pub cage_mass: f64,
-}
-
-impl LandSettings {
-    /// `k = E (1 - nu) / ((1 + nu)(1 - 2 nu) h)` for a layer of thickness `h`.
-    pub fn foundation_modulus(modulus: f64, poisson: f64, thickness: f64) -> f64 {
-        modulus * (1.0 - poisson) / ((1.0 + poisson) * (1.0 - 2.0 * poisson) * thickness)
-    }
 }
 
 /// A body's pose and motion in the bearing frame.
@@ -248,10 +241,12 @@ pub fn contact_by_face(
     if area <= 0.0 {
         return LandOutput::default();
     }
-    let damping_per_area = 2.0
-        * settings.damping_ratio
-        * (settings.foundation_modulus * area * settings.cage_mass).sqrt()
-        / area;
+    let damping_per_area = winkler::damping_per_area(
+        settings.foundation_modulus,
+        area,
+        settings.damping_ratio,
+        settings.cage_mass,
+    );
     // Forces in the race frame (one rotation per vector for the whole contact, none per face),
     // turned into the bearing frame at the end.
     // The sliding velocity is affine in the point: `v(p) = v0 + w x p`, with the cage's and
@@ -278,8 +273,12 @@ pub fn contact_by_face(
         let normal_on_cage = if land.inner { radial } else { -radial };
         let v_rel = v0 + w.cross(&p);
         let normal_speed = v_rel.dot(&normal_on_cage);
-        let pressure =
-            (settings.foundation_modulus * penetration - damping_per_area * normal_speed).max(0.0);
+        let pressure = winkler::pressure(
+            settings.foundation_modulus,
+            penetration,
+            damping_per_area,
+            normal_speed,
+        );
         let normal_force = pressure * face_area;
         let slip = v_rel - normal_speed * normal_on_cage;
         let slip_speed = slip.norm();
