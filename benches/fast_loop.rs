@@ -11,7 +11,7 @@
 use cagewear::dynamics::integrator::{Integrator, OdeSystem};
 use cagewear::dynamics::{self, Equations, RunLength, Setup, State};
 use cagewear::geometry::queries::WallMemory;
-use cagewear::interfaces::ball_race::BallMotion;
+use cagewear::interfaces::motion::BallMotion;
 use cagewear::interfaces::{ball_pocket, ball_race, cage_land};
 use cagewear::model::Model;
 use cagewear::output::summary::{SampleStatistics, SummarySink};

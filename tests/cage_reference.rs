@@ -4,8 +4,7 @@
 
 use cagewear::dynamics::{self, RunLength, Setup};
 use cagewear::interfaces::ball_pocket::{self, PocketSettings};
-use cagewear::interfaces::ball_race::BallMotion;
-use cagewear::interfaces::cage_land::Pose;
+use cagewear::interfaces::motion::{BallMotion, Pose};
 use cagewear::model::Model;
 use cagewear::output::Fanout;
 use cagewear::output::stability::StabilitySink;

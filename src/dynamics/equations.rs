@@ -25,10 +25,9 @@ use crate::geometry::at_speed::CageSurfaces;
 use crate::geometry::generate::PocketFrame;
 use crate::geometry::queries::{PocketQuery, WallMemory};
 use crate::interfaces::ball_pocket::{self, PocketOutput, PocketSettings};
-use crate::interfaces::ball_race::{
-    self, BallMotion, ContactOutput, ContactSettings, Groove, RaceMotion,
-};
-use crate::interfaces::cage_land::{self, GuideFaces, Land, LandOutput, LandSettings, Pose};
+use crate::interfaces::ball_race::{self, ContactOutput, ContactSettings, Groove};
+use crate::interfaces::cage_land::{self, GuideFaces, Land, LandOutput, LandSettings};
+use crate::interfaces::motion::{BallMotion, Pose, RaceMotion};
 use crate::model::{Model, OperatingPoint};
 use crate::operating::{self, OperatingGeometry};
 use crate::wear::{Law, Wearing};

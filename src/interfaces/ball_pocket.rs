@@ -12,8 +12,7 @@
 //! Friction: Coulomb at the scenario's coefficient against the sliding velocity at the contact
 //! point, regularised ([`crate::contact::friction`]).
 
-use super::ball_race::BallMotion;
-use super::cage_land::Pose;
+use super::motion::{BallMotion, Pose};
 use crate::contact::damped_hertz;
 use crate::contact::friction::coulomb;
 use crate::contact::hertz::{Curvatures, HertzContact, HertzError};

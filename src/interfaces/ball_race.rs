@@ -20,11 +20,12 @@
 //! `s_a = s0_a - eta dw.n - z dw.e_b`, `s_b = s0_b + xi dw.n + z dw.e_a`:
 //! rolling, spin about the normal and the curvature of the deformed surface.
 
+use super::motion::{BallMotion, RaceMotion};
 use crate::contact::damped_hertz;
 use crate::contact::hertz::{Curvatures, HertzContact, HertzError};
 use crate::contact::quadrature::EllipseQuadrature;
 use crate::contact::traction::TractionLaw;
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::Vector3;
 
 /// One groove and what its contacts need, constant over a run.
 #[derive(Debug, Clone)]
@@ -39,26 +40,6 @@ pub struct Groove {
     pub table: HertzTable,
     /// Radius of the deformed contact surface across the major axis, m.
     pub deformed_radius: f64,
-}
-
-/// The race's pose and motion in the bearing frame.
-#[derive(Debug, Clone, Copy)]
-pub struct RaceMotion {
-    /// Ring centre, m.
-    pub centre: Vector3<f64>,
-    /// Rotation from the ring frame to the bearing frame, without the spin about the ring's
-    /// axis (the groove is axisymmetric, so its geometry does not depend on the spin angle).
-    pub tilt: Matrix3<f64>,
-    pub velocity: Vector3<f64>,
-    pub angular_velocity: Vector3<f64>,
-}
-
-/// The ball's state as the contact sees it, bearing frame.
-#[derive(Debug, Clone, Copy)]
-pub struct BallMotion {
-    pub position: Vector3<f64>,
-    pub velocity: Vector3<f64>,
-    pub angular_velocity: Vector3<f64>,
 }
 
 /// Contact-independent constants.
@@ -426,6 +407,7 @@ fn coefficient_over_slip(law: &TractionLaw, speed: f64) -> f64 {
 mod tests {
     use super::*;
     use crate::scenario::TractionCurve;
+    use nalgebra::Matrix3;
 
     const D: f64 = 7.8125e-3;
     const DM: f64 = 42.8e-3;

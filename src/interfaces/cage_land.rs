@@ -12,9 +12,10 @@
 //! source). Friction: Coulomb, `mu p` against the local sliding velocity, regularised
 //! ([`crate::contact::friction`]).
 
+use super::motion::Pose;
 use crate::contact::friction::coulomb;
 use crate::contact::winkler;
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::Vector3;
 
 /// The cage's guiding surface, face by face, cage frame.
 #[derive(Debug, Clone)]
@@ -94,16 +95,6 @@ pub struct LandSettings {
     pub friction_coefficient: f64,
     pub damping_ratio: f64,
     pub cage_mass: f64,
-}
-
-/// A body's pose and motion in the bearing frame.
-#[derive(Debug, Clone, Copy)]
-pub struct Pose {
-    pub centre: Vector3<f64>,
-    /// Body frame to bearing frame.
-    pub rotation: Matrix3<f64>,
-    pub velocity: Vector3<f64>,
-    pub angular_velocity: Vector3<f64>,
 }
 
 /// What the land contact does at one instant, bearing frame.
@@ -310,6 +301,7 @@ pub fn contact_by_face(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use nalgebra::Matrix3;
 
     /// A plain cylinder of `radius`, x in [-w/2, w/2], n around, m along, normals inward.
     fn bore(radius: f64, width: f64, n: usize, m: usize) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
