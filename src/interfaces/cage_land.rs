@@ -15,66 +15,8 @@
 use super::motion::Pose;
 use crate::contact::friction::coulomb;
 use crate::contact::winkler;
+use crate::geometry::land_faces::GuideFaces;
 use nalgebra::Vector3;
-
-/// The cage's guiding surface, face by face, cage frame.
-#[derive(Debug, Clone)]
-pub struct GuideFaces {
-    pub centroids: Vec<Vector3<f64>>,
-    pub areas: Vec<f64>,
-    /// Faces grouped by azimuth of their centroid, `bins` equal sectors from +y about +x.
-    bins: Vec<Vec<u32>>,
-    /// Smallest and largest distance of any face centroid from the cage axis, m.
-    pub radius_range: [f64; 2],
-}
-
-impl GuideFaces {
-    /// All faces of the mesh; only those whose centroid `may_touch` accepts (in the cage frame)
-    /// enter the search bins, so faces that never meet the land (beyond its axial stretches
-    /// however the cage moves) cost nothing.
-    pub fn new(
-        vertices: &[[f64; 3]],
-        triangles: &[[u32; 3]],
-        bins: usize,
-        may_touch: impl Fn(&Vector3<f64>) -> bool,
-    ) -> Self {
-        let bins = bins.max(1);
-        let mut centroids = Vec::with_capacity(triangles.len());
-        let mut areas = Vec::with_capacity(triangles.len());
-        let mut grouped = vec![Vec::new(); bins];
-        let mut radius_range = [f64::INFINITY, 0.0f64];
-        for (i, t) in triangles.iter().enumerate() {
-            let [a, b, c] = t.map(|k| Vector3::from(vertices[k as usize]));
-            let centroid = (a + b + c) / 3.0;
-            areas.push(0.5 * (b - a).cross(&(c - a)).norm());
-            let radius = centroid.y.hypot(centroid.z);
-            radius_range = [radius_range[0].min(radius), radius_range[1].max(radius)];
-            if may_touch(&centroid) {
-                grouped[azimuth_bin(&centroid, bins)].push(i as u32);
-            }
-            centroids.push(centroid);
-        }
-        Self {
-            centroids,
-            areas,
-            bins: grouped,
-            radius_range,
-        }
-    }
-
-    pub fn len(&self) -> usize {
-        self.centroids.len()
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.centroids.is_empty()
-    }
-}
-
-fn azimuth_bin(p: &Vector3<f64>, bins: usize) -> usize {
-    let turn = p.z.atan2(p.y).rem_euclid(2.0 * std::f64::consts::PI) / (2.0 * std::f64::consts::PI);
-    ((turn * bins as f64) as usize).min(bins - 1)
-}
 
 /// The race land: a cylinder about the race's axis, on two axial stretches beside the groove.
 #[derive(Debug, Clone, Copy)]
@@ -143,11 +85,7 @@ pub fn contact_by_face(
     let to_race = race.rotation.transpose();
     let cage_axis = to_race * (cage.rotation * Vector3::x());
     let cage_centre = to_race * (cage.centre - race.centre);
-    let half_width = faces
-        .centroids
-        .iter()
-        .map(|c| c.x.abs())
-        .fold(0.0, f64::max);
+    let half_width = faces.half_width;
     let offset_at = |s: f64| {
         let p = cage_centre + s * cage_axis;
         p.y.hypot(p.z)
@@ -166,12 +104,9 @@ pub fn contact_by_face(
     // Only sectors near the line of centres can touch. A bore point at cage azimuth phi sits
     // `R_c + e cos(phi - phi_e)` from the race axis (phi_e the direction of the cage centre's
     // offset): an inner land reaches it where `cos(phi - phi_e - pi) > (R_c - R_l) / e`, on the
-    // side away from the offset; an outer land, symmetrically, on the side of the offset. A
-    // margin of four sectors covers tilt and faceting.
-    let bins = faces.bins.len();
+    // side away from the offset; an outer land, symmetrically, on the side of the offset.
     let direction = cage.rotation.transpose()
         * (race.rotation * Vector3::new(0.0, cage_centre.y, cage_centre.z));
-    let centre_bin = azimuth_bin(&direction, bins) as i64;
     let gap = if land.inner {
         faces.radius_range[0] - land.radius
     } else {
@@ -182,35 +117,29 @@ pub fn contact_by_face(
     } else {
         -1.0
     };
-    let half_angle = cos_limit.acos() + 4.0 * std::f64::consts::PI / bins as f64;
-    let span = ((half_angle / (2.0 * std::f64::consts::PI) * bins as f64).ceil() as i64)
-        .min(bins as i64 / 2 + 1);
-    let sign_bin = if land.inner { bins as i64 / 2 } else { 0 };
+    let candidates = faces.near(&direction, land.inner, cos_limit.acos());
 
     // Cage frame to race frame: p_race = to_race_from_cage c + offset.
     let to_race_from_cage = to_race * cage.rotation;
     let offset = to_race * (cage.centre - race.centre);
     let visit = |f: &mut dyn FnMut(usize, f64)| {
-        for k in -span..=span {
-            let bin = (centre_bin + sign_bin + k).rem_euclid(bins as i64) as usize;
-            for &i in &faces.bins[bin] {
-                let p = to_race_from_cage * faces.centroids[i as usize] + offset;
-                if !land
-                    .stretches
-                    .iter()
-                    .any(|[x0, x1]| p.x >= *x0 && p.x <= *x1)
-                {
-                    continue;
-                }
-                let rho = (p.y * p.y + p.z * p.z).sqrt();
-                let penetration = if land.inner {
-                    land.radius - rho
-                } else {
-                    rho - land.radius
-                };
-                if penetration > 0.0 {
-                    f(i as usize, penetration);
-                }
+        for i in candidates.clone() {
+            let p = to_race_from_cage * faces.centroids[i] + offset;
+            if !land
+                .stretches
+                .iter()
+                .any(|[x0, x1]| p.x >= *x0 && p.x <= *x1)
+            {
+                continue;
+            }
+            let rho = (p.y * p.y + p.z * p.z).sqrt();
+            let penetration = if land.inner {
+                land.radius - rho
+            } else {
+                rho - land.radius
+            };
+            if penetration > 0.0 {
+                f(i, penetration);
             }
         }
     };
