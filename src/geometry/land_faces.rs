@@ -3,6 +3,7 @@
 //! faces grouped by the azimuth of their centroid about the cage axis, and how far from the
 //! axis and along it the centroids reach, for the contact's broad phase.
 
+use super::azimuth::Sectors;
 use nalgebra::Vector3;
 use std::f64::consts::PI;
 
@@ -13,8 +14,8 @@ pub struct GuideFaces {
     pub centroids: Vec<Vector3<f64>>,
     /// Face areas, m^2.
     pub areas: Vec<f64>,
-    /// Faces grouped by azimuth of their centroid, `bins` equal sectors from +y about +x.
-    bins: Vec<Vec<u32>>,
+    /// The faces that may touch, by the azimuth of their centroid from +y about +x.
+    sectors: Sectors,
     /// Smallest and largest distance of any face centroid from the cage axis, m.
     pub radius_range: [f64; 2],
     /// Largest distance of any face centroid from the cage's mid-plane x = 0, m.
@@ -22,20 +23,19 @@ pub struct GuideFaces {
 }
 
 impl GuideFaces {
-    /// The faces of the mesh `triangles` on `vertices` (cage frame, m), searched in `bins`
-    /// azimuth sectors (at least 1); only those whose centroid `may_touch` accepts (cage
-    /// frame) enter the sectors, so faces that never meet the land (beyond its axial stretches
-    /// however the cage moves) cost nothing.
+    /// The faces of the mesh `triangles` on `vertices` (cage frame, m), searched in
+    /// `sector_count` azimuth sectors (at least 1); only those whose centroid `may_touch`
+    /// accepts (cage frame) enter the sectors, so faces that never meet the land (beyond its
+    /// axial stretches however the cage moves) cost nothing.
     pub fn new(
         vertices: &[[f64; 3]],
         triangles: &[[u32; 3]],
-        bins: usize,
+        sector_count: usize,
         may_touch: impl Fn(&Vector3<f64>) -> bool,
     ) -> Self {
-        let bins = bins.max(1);
         let mut centroids = Vec::with_capacity(triangles.len());
         let mut areas = Vec::with_capacity(triangles.len());
-        let mut grouped = vec![Vec::new(); bins];
+        let mut sectors = Sectors::new(sector_count);
         let mut radius_range = [f64::INFINITY, 0.0f64];
         for (i, t) in triangles.iter().enumerate() {
             let [a, b, c] = t.map(|k| Vector3::from(vertices[k as usize]));
@@ -44,7 +44,7 @@ impl GuideFaces {
             let radius = centroid.y.hypot(centroid.z);
             radius_range = [radius_range[0].min(radius), radius_range[1].max(radius)];
             if may_touch(&centroid) {
-                grouped[azimuth_bin(&centroid, bins)].push(i as u32);
+                sectors.insert(i as u32, centroid.y, centroid.z);
             }
             centroids.push(centroid);
         }
@@ -52,7 +52,7 @@ impl GuideFaces {
         Self {
             centroids,
             areas,
-            bins: grouped,
+            sectors,
             radius_range,
             half_width,
         }
@@ -69,7 +69,7 @@ impl GuideFaces {
     /// The faces (indices) that can touch on an arc of `half_angle` (rad) either side of the
     /// azimuth of `direction` (cage frame; its azimuth from +y about +x), or of the azimuth
     /// opposite it if `opposite`: those of the sectors within `half_angle`, widened by
-    /// `4 pi / bins` (two sectors either side, for the cage's tilt and the faceting), at most
+    /// `4 pi / n` (`n` sectors: two either side, for the cage's tilt and the faceting), at most
     /// half a turn and a sector either side (so an arc capped there visits up to three
     /// sectors twice). Sector by sector from one end of the arc to the other.
     pub fn near(
@@ -78,19 +78,15 @@ impl GuideFaces {
         opposite: bool,
         half_angle: f64,
     ) -> impl Iterator<Item = usize> + Clone + '_ {
-        let bins = self.bins.len();
-        let centre_bin = azimuth_bin(direction, bins) as i64;
-        let half_angle = half_angle + 4.0 * PI / bins as f64;
-        let span = ((half_angle / (2.0 * PI) * bins as f64).ceil() as i64).min(bins as i64 / 2 + 1);
-        let sign_bin = if opposite { bins as i64 / 2 } else { 0 };
-        (-span..=span).flat_map(move |k| {
-            let bin = (centre_bin + sign_bin + k).rem_euclid(bins as i64) as usize;
-            self.bins[bin].iter().map(|&i| i as usize)
-        })
+        let sectors = &self.sectors;
+        let count = sectors.count() as i64;
+        let centre = sectors.of(direction.y, direction.z) as i64;
+        let middle = centre + if opposite { count / 2 } else { 0 };
+        let span = sectors
+            .spanned(half_angle + 4.0 * PI / count as f64)
+            .min(count / 2 + 1);
+        sectors
+            .members_around(middle, span, span)
+            .map(|i| i as usize)
     }
-}
-
-fn azimuth_bin(p: &Vector3<f64>, bins: usize) -> usize {
-    let turn = p.z.atan2(p.y).rem_euclid(2.0 * PI) / (2.0 * PI);
-    ((turn * bins as f64) as usize).min(bins - 1)
 }

@@ -16,6 +16,7 @@
 //! last contact of that interface was.
 
 use crate::dynamics::state::Wear;
+use crate::geometry::azimuth::Sectors;
 use crate::geometry::mesh::Mesh;
 use crate::interfaces::ball_pocket::{PocketOutput, Spot};
 use crate::output::{Sink, StepEvent};
@@ -45,11 +46,11 @@ impl WearMap {
 pub struct WearMapSink {
     transient_end: f64,
     /// Per pocket: face centroids and areas (pocket frame, at speed), and the faces by the
-    /// angle of their centroid about the pocket axis (`POCKET_BINS` sectors), so a contact's
-    /// ellipse is laid over its neighbourhood only.
+    /// angle of their centroid about the pocket axis (`POCKET_SECTORS` sectors from +u about
+    /// w), so a contact's ellipse is laid over its neighbourhood only.
     pocket_centroids: Vec<Vec<Vector3<f64>>>,
     pub pocket_areas: Vec<Vec<f64>>,
-    pocket_bins: Vec<Vec<Vec<u32>>>,
+    pocket_sectors: Vec<Sectors>,
     pub land_areas: Vec<f64>,
     /// Pocket contact ellipse semi-axes at 1 N, m (across, along the pocket axis).
     semi_axes_at_1n: [f64; 2],
@@ -76,19 +77,19 @@ impl WearMapSink {
             .iter()
             .map(|m| (0..m.triangles.len()).map(|i| m.centroid(i)).collect())
             .collect();
-        let pocket_bins = pocket_centroids
+        let pocket_sectors = pocket_centroids
             .iter()
             .map(|centroids| {
-                let mut bins = vec![Vec::new(); POCKET_BINS];
+                let mut sectors = Sectors::new(POCKET_SECTORS);
                 for (i, c) in centroids.iter().enumerate() {
-                    bins[sector(c)].push(i as u32);
+                    sectors.insert(i as u32, c.x, c.y);
                 }
-                bins
+                sectors
             })
             .collect();
         Self {
             transient_end,
-            pocket_bins,
+            pocket_sectors,
             pocket_areas: pocket_meshes
                 .iter()
                 .map(|m| (0..m.triangles.len()).map(|i| m.area_of(i)).collect())
@@ -152,17 +153,12 @@ impl WearMapSink {
             // The sectors the ellipse can reach: its larger semi-axis over its distance from
             // the axis, and one sector more for the faces' size.
             let radius = centre.x.hypot(centre.y).max(1e-9);
-            let reach = ((a.max(b) / radius) / (2.0 * std::f64::consts::PI) * POCKET_BINS as f64)
-                .ceil() as i64
-                + 1;
-            let middle = sector(&centre) as i64;
+            let sectors = &self.pocket_sectors[j];
+            let reach = sectors.spanned(a.max(b) / radius) + 1;
+            let middle = sectors.of(centre.x, centre.y) as i64;
             let (centroids, areas) = (&self.pocket_centroids[j], &self.pocket_areas[j]);
-            let nearby: Vec<u32> = (-reach..=reach.min(POCKET_BINS as i64 / 2))
-                .flat_map(|k| {
-                    self.pocket_bins[j][(middle + k).rem_euclid(POCKET_BINS as i64) as usize]
-                        .iter()
-                        .copied()
-                })
+            let nearby: Vec<u32> = sectors
+                .members_around(middle, reach, reach.min(sectors.count() as i64 / 2))
                 .collect();
             let weight_sum: f64 = nearby
                 .iter()
@@ -232,14 +228,8 @@ impl Sink for WearMapSink {
     }
 }
 
-/// Sectors about the pocket axis for the face search.
-const POCKET_BINS: usize = 96;
-
-/// The sector of a pocket-frame point about the pocket's axis (w).
-fn sector(p: &Vector3<f64>) -> usize {
-    let turn = p.y.atan2(p.x).rem_euclid(2.0 * std::f64::consts::PI) / (2.0 * std::f64::consts::PI);
-    ((turn * POCKET_BINS as f64) as usize).min(POCKET_BINS - 1)
-}
+/// Sectors about the pocket axis (w) for the face search.
+const POCKET_SECTORS: usize = 96;
 
 fn remember(pocket: &PocketOutput, spots: &mut [Spot; 2], count: &mut u8) {
     if pocket.points > 0 {
