@@ -1,0 +1,800 @@
+//! Ball/wall contact queries on a pocket mesh. Its file `parry.rs` is the only one of the crate
+//! that names parry3d: its math types stay there, the API takes and returns `[f64; 3]`. The
+//! search of the mesh (which triangles can hold the nearest point) is this module's; the
+//! nearest point of each triangle it searches is parry's triangle projection.
+//!
+//! | file | what it holds |
+//! |---|---|
+//! | `mod.rs` | the API: [`PocketQuery`] (construction, broad phase, the halves' merge), [`Contacts`], [`WallMemory`], [`PocketAxis`] |
+//! | `patch_tree.rs` | a half's tree of patches and its nearest-point search |
+//! | `bounds.rs` | the nodes' exact lower bounds on the distance, about the axis and about a focal point |
+//! | `focal.rs` | finding a half's focal points (the centres of conforming wear scars) |
+//! | `distance.rs` | the pocket axis and exact point/line-to-segment/triangle distances |
+//! | `parry.rs` | a leaf's triangle and its nearest point, by parry3d |
+//! | `test_pockets.rs` | the reference and scarred pockets the tests share |
+//!
+//! A [`PocketQuery`] holds a pocket mesh (pocket frame, m) split into its leading half
+//! (triangles whose centroid has v > 0) and its trailing half (v <= 0), so that a ball jammed in
+//! a worn pocket can touch both walls at once. For one ball it returns the deepest point of each
+//! half, which is exact for a sphere: the deepest point of a sphere against a surface is the
+//! surface point nearest its centre.
+//!
+//! **Broad phase.** At construction the query computes, exactly, the smallest distance
+//! `reach_bound` from the pocket axis (a line for a cylindrical pocket, the centre point for a
+//! spherical one) to any triangle. A ball whose farthest point from the axis,
+//! `distance(centre, axis) + radius`, is below it cannot reach any wall: [`PocketQuery::contacts`]
+//! then returns nothing without searching a triangle.
+//!
+//! **Trees of patches.** A ball nearly filling its pocket is at almost the same distance from
+//! every triangle of the wall, and a tree of bounding boxes cannot prune a nearest-point search
+//! from inside a tube (one parry `TriMesh` per half visits nearly all its triangles, 19 us per
+//! call on the 96 x 16 reference pocket). So each half is a binary tree of nested patches
+//! (median splits of the triangle centroids along their longest extent, down to leaves of at
+//! most [`PATCH_TRIANGLES`] triangles), every node carrying exact lower bounds on the distance
+//! from a ball centre to any of its points. The search descends nearer bound first, passing
+//! over every node whose bound is at or beyond the best distance found (at first the ball
+//! radius), and searches a leaf triangle by triangle (the distance to the triangle's plane
+//! first, then the exact nearest point by Voronoi regions): the same nearest point as a search
+//! of the whole half (tested against an exhaustive search, and every node's bounds against
+//! its triangles).
+//!
+//! The bounds of a node:
+//!
+//! - **About the axis.** Its triangles lie at least `rho_min` from the axis (exact line- or
+//!   point-triangle distances), in directions (from the axis) inside a cone of half-angle
+//!   `beta` (the cone of the vertex directions holds every point's, being convex), and, for a
+//!   line axis, in an interval along it. The bound is the exact distance from the centre to that
+//!   region: with the centre at `s` from the axis, its direction at `theta` from the cone, and
+//!   the axial gap `g`, `sqrt(max(rho_min - s cos theta, 0)^2 + (s sin theta)^2 + g^2)`. Tight
+//!   on a cylindrical or spherical wall about the axis: the new pocket.
+//! - **About a focal point.** A wear scar that conforms to the ball is a dimple of the ball's
+//!   radius about where the ball's centre stood, not about the axis: the bound above is loose
+//!   there by micrometres, while a ball pressed into the scar is within a micrometre of
+//!   hundreds of its triangles. So each half finds its scars' centres, its *focal points*
+//!   ([`MAX_FOCAL_POINTS`] at most): leaves whose normals through the triangles' circumcentres
+//!   meet in one point (within [`FOCAL_SEED_TOLERANCE`]), of a sphere smaller than the pocket
+//!   and centred inside it (a ball wore it), seed a sphere fitted to the scar's vertices
+//!   (refitted to the vertices within three RMS residuals until these stay the same; kept
+//!   within [`FOCAL_FIT_TOLERANCE`]). About each focal point `f` every node stores the shell
+//!   `r_in <= |x - f| <= r_out` (exact point-triangle distances, vertex distances) and the cone
+//!   of the directions from `f` holding its triangles, and the bound is the exact distance from
+//!   the ball centre to that region. A query uses the focal point nearest the ball centre if
+//!   within [`FOCAL_REACH`] of its shell's radius (a ball in or near the scar), and the larger
+//!   of the two bounds. A ball pressed into a conforming scar then searches 2 to 4 leaves, as
+//!   one against the new pocket does. A scar that is not one sphere (the ball's centre swept
+//!   along a path while it wore: a groove) gets a focal point at its middle only, and a ball
+//!   in it searches tens of leaves (exact still, a few microseconds).
+//!
+//! **One contact or two.** The halves meet on the seams v = 0 (the pocket's axial sides, where
+//! a ball pushed along the cage axis touches). There both halves report a nearest point: the
+//! same point on an ideal surface, two mirror points on a faceted one (a ball pushed towards a
+//! vertex line touches the two facets beside it), or, when the ball is pushed diagonally, the
+//! true contact in one half and a point on the seam edge of the other. Two contacts are kept
+//! only when they face apart (their normals at more than 90 degrees, [`SAME_CONTACT_COSINE`]),
+//! as the leading and trailing walls of a pocket do; otherwise they are one contact region and
+//! the deeper is kept (which includes the two halves returning the same point within
+//! [`SAME_POINT_DISTANCE`]).
+//!
+//! Only wall points within a ball radius of the centre are searched: a centre that has passed
+//! behind the wall (the nearest triangle faces away from it) is reported with the penetration
+//! `radius + distance` while that distance is below the radius, and not seen beyond.
+
+use super::GeometryError;
+use super::mesh::Mesh;
+use crate::scenario::PocketShape;
+use distance::Axis;
+use nalgebra::Vector3;
+use patch_tree::Half;
+
+mod bounds;
+mod distance;
+mod focal;
+mod parry;
+mod patch_tree;
+#[cfg(test)]
+mod test_pockets;
+
+pub use focal::{
+    FOCAL_FIT_TOLERANCE, FOCAL_MIN_VERTICES, FOCAL_REACH, FOCAL_SEED_MERGE, FOCAL_SEED_TOLERANCE,
+    MAX_FOCAL_POINTS,
+};
+pub use patch_tree::PATCH_TRIANGLES;
+
+/// Two contacts whose points are closer than this are one contact, m.
+pub const SAME_POINT_DISTANCE: f64 = 1e-12;
+
+/// Two contacts whose normals have a cosine above this (an angle below 90 degrees) are one
+/// contact region; the deeper is kept.
+pub const SAME_CONTACT_COSINE: f64 = 0.0;
+
+/// The pocket's axis, pocket frame: the broad phase measures distances from it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum PocketAxis {
+    /// A cylindrical pocket's axis, the line `origin + t direction` (w for a generated pocket).
+    Line {
+        origin: [f64; 3],
+        direction: [f64; 3],
+    },
+    /// A spherical pocket's centre.
+    Point([f64; 3]),
+}
+
+impl PocketAxis {
+    /// The axis of a generated pocket of this shape: the w axis or the origin.
+    pub fn for_shape(shape: PocketShape) -> Self {
+        match shape {
+            PocketShape::Cylindrical => PocketAxis::Line {
+                origin: [0.0; 3],
+                direction: [0.0, 0.0, 1.0],
+            },
+            PocketShape::Spherical => PocketAxis::Point([0.0; 3]),
+        }
+    }
+}
+
+/// A ball touching a pocket wall. Pocket frame.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct SurfaceContact {
+    /// The wall point nearest the ball centre (the deepest point of the overlap), m.
+    pub point: [f64; 3],
+    /// Unit vector from the ball centre towards the wall: the wall pushes the ball along
+    /// `-normal`.
+    pub normal: [f64; 3],
+    /// `ball_radius - distance(centre, point)`, m; positive = overlap (only those are returned).
+    /// When the centre has passed behind the wall (the nearest triangle faces away from it),
+    /// `ball_radius + distance`.
+    pub penetration: f64,
+    /// Index of the triangle in the original mesh.
+    pub triangle: u32,
+}
+
+/// At most two contacts (leading and trailing wall), without heap allocation.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Contacts {
+    items: [SurfaceContact; 2],
+    len: u8,
+    projections: u16,
+}
+
+impl Contacts {
+    pub fn as_slice(&self) -> &[SurfaceContact] {
+        &self.items[..self.len as usize]
+    }
+
+    /// How many patches (leaves of a half's tree) the query searched triangle by triangle: 0
+    /// when the broad phase rejected the ball.
+    pub fn projections(&self) -> u16 {
+        self.projections
+    }
+
+    fn push(&mut self, c: SurfaceContact) {
+        if (self.len as usize) < self.items.len() {
+            self.items[self.len as usize] = c;
+            self.len += 1;
+        }
+    }
+}
+
+impl std::ops::Deref for Contacts {
+    type Target = [SurfaceContact];
+    fn deref(&self) -> &[SurfaceContact] {
+        self.as_slice()
+    }
+}
+
+impl<'a> IntoIterator for &'a Contacts {
+    type Item = &'a SurfaceContact;
+    type IntoIter = std::slice::Iter<'a, SurfaceContact>;
+    fn into_iter(self) -> Self::IntoIter {
+        self.as_slice().iter()
+    }
+}
+
+/// Contact queries of balls against one pocket mesh. Build once per mesh (again after wear
+/// moves its vertices); query from any number of threads (`&self`).
+#[derive(Clone)]
+pub struct PocketQuery {
+    /// Leading (v > 0) and trailing (v <= 0) halves (empty when the half has no triangles).
+    halves: [Half; 2],
+    /// Unit normal of each original triangle (zero for a degenerate one).
+    normals: Vec<Vector3<f64>>,
+    axis: Axis,
+    reach_bound: f64,
+    triangles: usize,
+}
+
+impl std::fmt::Debug for PocketQuery {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("PocketQuery")
+            .field("triangles", &self.triangles)
+            .field("half_sizes", &self.half_sizes())
+            .field("nodes", &self.halves.each_ref().map(|h| h.nodes.len()))
+            .field(
+                "focal_points",
+                &self.halves.each_ref().map(|h| {
+                    h.focal
+                        .iter()
+                        .map(|f| f.point.into())
+                        .collect::<Vec<[f64; 3]>>()
+                }),
+            )
+            .field("axis", &self.axis)
+            .field("reach_bound", &self.reach_bound)
+            .finish()
+    }
+}
+
+impl PocketQuery {
+    /// Split `mesh` (pocket frame, m) into its leading and trailing halves, build their trees,
+    /// focal points and bounds. The mesh must have triangles, finite vertices and indices in
+    /// range (errors otherwise); check its orientation with [`super::mesh::validate`] first: the
+    /// sign of a penetration past the wall relies on it.
+    pub fn new(mesh: &Mesh, axis: PocketAxis) -> Result<Self, GeometryError> {
+        super::mesh::check_basic(mesh)?;
+        let axis = match axis {
+            PocketAxis::Line { origin, direction } => {
+                let d = Vector3::from(direction);
+                let len = d.norm();
+                if len.is_nan()
+                    || len <= 0.0
+                    || len.is_infinite()
+                    || !origin.iter().all(|x| x.is_finite())
+                {
+                    return Err(GeometryError::invalid(
+                        "pocket axis",
+                        format!("origin {origin:?}, direction {direction:?}"),
+                        "the origin must be finite and the direction finite and non-zero",
+                    ));
+                }
+                Axis::Line {
+                    origin: Vector3::from(origin),
+                    direction: d / len,
+                }
+            }
+            PocketAxis::Point(c) => {
+                if !c.iter().all(|x| x.is_finite()) {
+                    return Err(GeometryError::invalid(
+                        "pocket centre",
+                        format!("{c:?}"),
+                        "must be finite",
+                    ));
+                }
+                Axis::Point(Vector3::from(c))
+            }
+        };
+        let rho: Vec<f64> = (0..mesh.triangles.len())
+            .map(|t| axis.triangle_distance(&mesh.corners(t)))
+            .collect();
+        let reach_bound = rho.iter().copied().fold(f64::INFINITY, f64::min);
+        let (leading, trailing): (Vec<u32>, Vec<u32>) =
+            (0..mesh.triangles.len() as u32).partition(|&t| mesh.centroid(t as usize).y > 0.0);
+        let halves = [leading, trailing].map(|members| Half::new(mesh, &axis, members, &rho));
+        let normals = (0..mesh.triangles.len()).map(|t| mesh.normal(t)).collect();
+        Ok(Self {
+            halves,
+            normals,
+            axis,
+            reach_bound,
+            triangles: mesh.triangles.len(),
+        })
+    }
+
+    /// The broad-phase bound: the smallest distance from the axis to any triangle, m.
+    pub fn reach_bound(&self) -> f64 {
+        self.reach_bound
+    }
+
+    /// Triangles in the leading (v > 0) and trailing (v <= 0) halves.
+    pub fn half_sizes(&self) -> [usize; 2] {
+        self.halves.each_ref().map(|h| h.tris.len())
+    }
+
+    /// The point of half `h` nearest `centre` if closer than `max_dist`: (point, original
+    /// triangle, distance), and the number of leaves searched.
+    fn nearest_in_half(
+        &self,
+        h: usize,
+        centre: &Vector3<f64>,
+        max_dist: f64,
+    ) -> (Option<(Vector3<f64>, u32, f64)>, u16) {
+        self.halves[h].nearest(&self.axis, centre, max_dist)
+    }
+
+    /// The contacts of a ball (centre in the pocket frame, m) with the walls: at most one per
+    /// half, those with positive penetration, merged as the [module docs](self) say. Empty,
+    /// without searching a triangle, when the broad phase shows the ball cannot reach a wall;
+    /// empty also for a non-finite centre or radius. No heap allocation.
+    pub fn contacts(&self, ball_centre: [f64; 3], ball_radius: f64) -> Contacts {
+        self.search(ball_centre, ball_radius, ball_radius).0
+    }
+
+    /// As [`PocketQuery::contacts`], for the same ball again: `memory` holds what the last call
+    /// learnt, and the search is skipped while the ball cannot have reached a wall since
+    /// ([`WallMemory`]). The result is the same as [`PocketQuery::contacts`]'.
+    pub fn contacts_remembering(
+        &self,
+        memory: &mut WallMemory,
+        ball_centre: [f64; 3],
+        ball_radius: f64,
+    ) -> Contacts {
+        let centre = Vector3::from(ball_centre);
+        let moved = (centre - Vector3::from(memory.centre)).norm();
+        // NaN (a non-finite centre) fails the test and goes to the search, which rejects it.
+        if memory.clear - moved > ball_radius {
+            return Contacts::default();
+        }
+        let (out, clear) = self.search(
+            ball_centre,
+            ball_radius,
+            ball_radius * (1.0 + MEMORY_MARGIN),
+        );
+        *memory = WallMemory {
+            centre: ball_centre,
+            clear,
+        };
+        out
+    }
+
+    /// The contacts, searching each half for its nearest point out to `look` (at least the
+    /// radius), and a lower bound on the distance from the centre to every wall point (the
+    /// nearest found, `look` if none, or the broad phase's bound; 0 when not known).
+    fn search(&self, ball_centre: [f64; 3], ball_radius: f64, look: f64) -> (Contacts, f64) {
+        let mut out = Contacts::default();
+        if !(ball_centre.iter().all(|x| x.is_finite()) && ball_radius.is_finite()) {
+            return (out, 0.0);
+        }
+        let centre = Vector3::from(ball_centre);
+        let s = self.axis.distance(&centre);
+        // Every triangle is at least `reach_bound` from the axis, so at least
+        // `reach_bound - s` from the centre. A NaN reach is not rejected.
+        let reach = s + ball_radius;
+        if !(reach.is_nan() || reach >= self.reach_bound) {
+            return (out, self.reach_bound - s);
+        }
+        let mut clear = look;
+        for h in 0..2 {
+            let (nearest, projections) = self.nearest_in_half(h, &centre, look);
+            out.projections = out.projections.saturating_add(projections);
+            let Some((point, triangle, distance)) = nearest else {
+                continue;
+            };
+            clear = clear.min(distance);
+            // Only points within the radius touch (a centre behind a wall is seen from there).
+            if distance >= ball_radius {
+                continue;
+            }
+            let face = self.normals[triangle as usize];
+            let (normal, penetration) = if distance > 0.0 {
+                let towards = (point - centre) / distance;
+                if towards.dot(&face) > 0.0 {
+                    // The wall faces away from the centre: the centre is behind it.
+                    (-towards, ball_radius + distance)
+                } else {
+                    (towards, ball_radius - distance)
+                }
+            } else {
+                (-face, ball_radius)
+            };
+            if penetration > 0.0 {
+                out.push(SurfaceContact {
+                    point: point.into(),
+                    normal: normal.into(),
+                    penetration,
+                    triangle,
+                });
+            }
+        }
+        if out.len == 2 {
+            let [a, b] = out.items;
+            let same_point =
+                (Vector3::from(a.point) - Vector3::from(b.point)).norm() <= SAME_POINT_DISTANCE;
+            let facing_apart =
+                Vector3::from(a.normal).dot(&Vector3::from(b.normal)) <= SAME_CONTACT_COSINE;
+            if same_point || !facing_apart {
+                out.items[0] = if b.penetration > a.penetration { b } else { a };
+                out.len = 1;
+            }
+        }
+        (out, clear)
+    }
+}
+
+/// What a query learnt of the walls around a ball centre, for the next query of the same ball:
+/// every wall point is at least `clear` from `centre` (pocket frame, m). The distance to a set
+/// changes no faster than the point moves (it is 1-Lipschitz), so from a centre moved by `d`
+/// every wall point is at least `clear - d` away; while that exceeds the ball radius the ball
+/// touches nothing, and [`PocketQuery::contacts_remembering`] skips the search (exactly: the
+/// result would be empty). The default knows nothing.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct WallMemory {
+    centre: [f64; 3],
+    clear: f64,
+}
+
+/// How far beyond the ball radius a remembering search looks, as a fraction of the radius (20
+/// um for the reference ball): a ball that clear of the walls is not searched again until it
+/// has moved that far.
+pub const MEMORY_MARGIN: f64 = 0.005;
+
+#[cfg(test)]
+mod tests {
+    use super::parry::TriMeshHalves;
+    use super::test_pockets::*;
+    use super::*;
+    use crate::geometry::generate::{
+        cylinder_faceting_error, cylindrical_pocket, spherical_pocket,
+    };
+    use std::hint::black_box;
+    use std::time::Instant;
+
+    /// The broad-phase bound of the faceted tube is `R cos(pi/N)` (facet mid-lines), of the
+    /// faceted sphere below R. 1e-15 m.
+    #[test]
+    fn reach_bound_of_generated_pockets() {
+        let mesh = cylindrical_pocket(RC, W_MIN, W_MAX, [96, 16]).unwrap();
+        let q = PocketQuery::new(&mesh, PocketAxis::for_shape(PocketShape::Cylindrical)).unwrap();
+        assert!((q.reach_bound() - (RC - cylinder_faceting_error(RC, 96))).abs() < 1e-15);
+        assert_eq!(q.half_sizes(), [96 * 16, 96 * 16]);
+        let mesh = spherical_pocket(RC, W_MIN, W_MAX, [96, 16]).unwrap();
+        let q = PocketQuery::new(&mesh, PocketAxis::for_shape(PocketShape::Spherical)).unwrap();
+        assert!(q.reach_bound() < RC && q.reach_bound() > RC - 1e-5);
+    }
+
+    /// A ball pushed along the cage axis (u) touches the seam v = 0, where both halves answer:
+    /// one contact. A ball jammed between the leading and trailing walls of a pocket narrower
+    /// than itself circumferentially: two contacts, normals opposite.
+    #[test]
+    fn seam_gives_one_contact_and_jammed_ball_two() {
+        let mesh = cylindrical_pocket(RC, W_MIN, W_MAX, [96, 16]).unwrap();
+        let q = PocketQuery::new(&mesh, PocketAxis::for_shape(PocketShape::Cylindrical)).unwrap();
+        for dir in [
+            [1.0, 0.0, 0.0],
+            [-1.0, 0.0, 0.0],
+            [0.8, 0.6, 0.0],
+            [0.8, -0.6, 0.0],
+        ] {
+            let c = v(dir) * 0.2 * MM;
+            let contacts = q.contacts(c.into(), RB);
+            assert_eq!(contacts.len(), 1, "{dir:?}: {contacts:?}");
+            assert!(contacts.projections() >= 1);
+        }
+        // Squeeze the pocket circumferentially: v scaled to 0.95, so a centred ball of the
+        // pocket's radius overlaps both walls.
+        let mut squeezed = mesh.clone();
+        for p in &mut squeezed.vertices {
+            p[1] *= 0.95;
+        }
+        let q =
+            PocketQuery::new(&squeezed, PocketAxis::for_shape(PocketShape::Cylindrical)).unwrap();
+        let contacts = q.contacts([0.0; 3], RC);
+        assert_eq!(contacts.len(), 2, "{contacts:?}");
+        let (a, b) = (contacts[0], contacts[1]);
+        // Each nearest point is a tie (to rounding) between the two facets beside the vertex
+        // line at +v, or -v: the normals are opposite or, paired the other way, one facet
+        // angle (3.75 degrees) from it.
+        assert!(v(a.normal).dot(&v(b.normal)) < -0.997, "{contacts:?}");
+        assert!(a.point[1] > 0.0 && b.point[1] < 0.0);
+        assert!(mesh.centroid(a.triangle as usize).y > 0.0);
+    }
+
+    /// A remembering query gives exactly what a plain one does, call by call, along random
+    /// walks of ball centres (steps of about a micrometre, as between right-hand sides) in the
+    /// new and the scarred pockets, into and out of contact; and it skips searches on the way.
+    #[test]
+    fn remembering_query_equals_plain_query() {
+        let mut rng = Lcg(99);
+        let mut rngm = Lcg(3);
+        let meshes = [
+            cylindrical_pocket(RC, W_MIN, W_MAX, [96, 16]).unwrap(),
+            scarred_pocket(),
+            imperfect_scar(20e-6, 0.0, &mut rngm),
+        ];
+        for mesh in &meshes {
+            let q =
+                PocketQuery::new(mesh, PocketAxis::for_shape(PocketShape::Cylindrical)).unwrap();
+            let mut memory = WallMemory::default();
+            let (mut skipped, mut touching) = (0, 0);
+            let mut c = Vector3::zeros();
+            for step in 0..20_000 {
+                // From the axis towards the leading wall (+v, where the scars are) until the
+                // ball presses into it, and back; restarted at another axial place.
+                if step % 1000 == 0 {
+                    c = Vector3::new(0.0, 0.0, W_MIN + (W_MAX - W_MIN) * rng.uniform());
+                }
+                let drift = if step % 1000 < 500 { 0.3e-6 } else { -0.3e-6 };
+                let d = Vector3::new(rng.uniform(), rng.uniform(), rng.uniform())
+                    - Vector3::repeat(0.5);
+                c += d * 1e-6 + Vector3::new(0.0, drift, 0.0);
+                let plain = q.contacts(c.into(), RB);
+                let before = memory;
+                let remembered = q.contacts_remembering(&mut memory, c.into(), RB);
+                if before.clear > 0.0 && memory.centre == before.centre {
+                    skipped += 1;
+                }
+                touching += usize::from(!plain.is_empty());
+                assert_eq!(plain.len(), remembered.len(), "step {step}");
+                for (a, b) in plain.iter().zip(remembered.iter()) {
+                    assert_eq!(a.point, b.point);
+                    assert_eq!(a.penetration, b.penetration);
+                    assert_eq!(a.triangle, b.triangle);
+                }
+            }
+            eprintln!("{skipped} of 20000 searches skipped, {touching} calls touching");
+            assert!(skipped > 2000, "{skipped} searches skipped");
+            assert!(touching > 100, "{touching} calls touching");
+        }
+    }
+
+    /// A centre behind the wall (outside the pocket) is a deep penetration, `R_b + distance`,
+    /// with the normal pointing out of the cavity (the wall pushes the ball back in).
+    #[test]
+    fn centre_behind_the_wall() {
+        let mesh = cylindrical_pocket(RC, W_MIN, W_MAX, [96, 16]).unwrap();
+        let q = PocketQuery::new(&mesh, PocketAxis::for_shape(PocketShape::Cylindrical)).unwrap();
+        let c = [0.0, RC + 0.5 * MM, 0.0];
+        let contacts = q.contacts(c, RB);
+        assert_eq!(contacts.len(), 1);
+        let k = contacts[0];
+        assert!((k.penetration - (RB + 0.5 * MM)).abs() < 1e-9, "{k:?}");
+        assert!(k.normal[1] > 0.999, "{k:?}");
+    }
+
+    #[test]
+    fn non_finite_queries_and_meshes() {
+        let mesh = cylindrical_pocket(RC, W_MIN, W_MAX, [24, 4]).unwrap();
+        let q = PocketQuery::new(&mesh, PocketAxis::for_shape(PocketShape::Cylindrical)).unwrap();
+        assert!(q.contacts([f64::NAN, 0.0, 0.0], RB).is_empty());
+        assert!(q.contacts([0.0; 3], f64::INFINITY).is_empty());
+        let mut bad = mesh.clone();
+        bad.triangles[3][1] = 10_000;
+        assert!(matches!(
+            PocketQuery::new(&bad, PocketAxis::for_shape(PocketShape::Cylindrical)),
+            Err(GeometryError::IndexOutOfRange { triangle: 3, .. })
+        ));
+        assert!(
+            PocketQuery::new(
+                &mesh,
+                PocketAxis::Line {
+                    origin: [0.0; 3],
+                    direction: [0.0; 3]
+                }
+            )
+            .is_err()
+        );
+        assert!(matches!(
+            PocketQuery::new(&Mesh::default(), PocketAxis::Point([0.0; 3])),
+            Err(GeometryError::EmptyMesh)
+        ));
+    }
+
+    /// Cost per `contacts()` call on the new 96 x 16 reference pocket and on the scarred one
+    /// ([`scarred_pocket`]): the ball in the scar (1 um deeper than it, along directions up to
+    /// 30 degrees about +v and 0.3 mm along w), on the other (unworn) wall, and clear (centred
+    /// or 0.1 mm off; 25 um short of the scar's floor, up to 5 degrees about +v: farther
+    /// tilted, the ball reaches the unworn wall beyond the scar's rim); and in the less ideal
+    /// scars ([`imperfect_scar`]). And the cost of building the queries. For the benchmark note:
+    /// `cargo test --release --lib geometry::queries::tests::cost_per_query_worn -- --ignored --nocapture`.
+    #[test]
+    #[ignore]
+    fn cost_per_query_worn() {
+        let mut rng = Lcg(7);
+        let meshes = [
+            cylindrical_pocket(RC, W_MIN, W_MAX, [96, 16]).unwrap(),
+            scarred_pocket(),
+            imperfect_scar(0.0, 1e-6, &mut rng),
+            imperfect_scar(20e-6, 0.0, &mut rng),
+        ];
+        let axis = PocketAxis::for_shape(PocketShape::Cylindrical);
+        for (name, mesh) in ["new", "scarred", "noisy scar", "groove"]
+            .iter()
+            .zip(&meshes)
+        {
+            let start = Instant::now();
+            for _ in 0..10 {
+                black_box(PocketQuery::new(black_box(mesh), axis).unwrap());
+            }
+            let ms = start.elapsed().as_secs_f64() * 1e3 / 10.0;
+            println!("PocketQuery::new, {name} pocket: {ms:.2} ms");
+        }
+        let [new, scarred, noisy, groove] = meshes
+            .each_ref()
+            .map(|m| PocketQuery::new(m, axis).unwrap());
+        // 1024 centres at `offset` from the axis, azimuths spread over `span` about `about`
+        // (rad from +u), w over the pocket.
+        let around = |offset: f64, about: f64, span: f64| -> Vec<[f64; 3]> {
+            (0..1024)
+                .map(|i| {
+                    let a = about + span * (i as f64 / 1024.0 - 0.5);
+                    let w = W_MIN + (W_MAX - W_MIN) * ((i * 37) % 1024) as f64 / 1024.0;
+                    [offset * a.cos(), offset * a.sin(), w]
+                })
+                .collect()
+        };
+        // 1024 centres `depth` past the scar's surface (negative: short of it), in directions
+        // up to `degrees` about +v and `dw` along w of the scar centre.
+        let in_scar = |depth: f64, degrees: f64, dw: f64| -> Vec<[f64; 3]> {
+            (0..1024)
+                .map(|i| {
+                    let a = degrees.to_radians() * (i as f64 / 512.0 - 1.0);
+                    let w = dw * (((i * 37) % 1024) as f64 / 512.0 - 1.0);
+                    let d = Vector3::new(a.sin(), a.cos(), w / RB).normalize();
+                    (v(SCAR_CENTRE) + d * depth).into()
+                })
+                .collect()
+        };
+        // The same, moved along w over +-20 um: in the groove.
+        let in_groove = |depth: f64| -> Vec<[f64; 3]> {
+            in_scar(depth, 30.0, 0.3 * MM)
+                .into_iter()
+                .enumerate()
+                .map(|(i, c)| {
+                    let tau = 20e-6 * (((i * 53) % 1024) as f64 / 512.0 - 1.0);
+                    [c[0], c[1], c[2] + tau]
+                })
+                .collect()
+        };
+        let half_pi = std::f64::consts::FRAC_PI_2;
+        let tau = std::f64::consts::TAU;
+        let cases: [(&str, &PocketQuery, Vec<[f64; 3]>, bool); 10] = [
+            (
+                "new pocket, in contact (offset 0.2 mm)",
+                &new,
+                around(0.2 * MM, 0.0, tau),
+                true,
+            ),
+            (
+                "new pocket, clear (offset 0.1 mm)",
+                &new,
+                around(0.1 * MM, 0.0, tau),
+                false,
+            ),
+            (
+                "scarred, ball in the scar (1 um deeper, along +v)",
+                &scarred,
+                vec![(v(SCAR_CENTRE) + Vector3::y() * 1e-6).into()],
+                true,
+            ),
+            (
+                "scarred, ball in the scar (1 um deeper, +-30 deg)",
+                &scarred,
+                in_scar(1e-6, 30.0, 0.3 * MM),
+                true,
+            ),
+            (
+                "scarred, ball on the other wall (offset 0.2 mm, +-60 deg about -v)",
+                &scarred,
+                around(0.2 * MM, -half_pi, 120f64.to_radians()),
+                true,
+            ),
+            (
+                "scarred, clear (centred)",
+                &scarred,
+                around(0.0, 0.0, tau),
+                false,
+            ),
+            (
+                "scarred, clear (offset 0.1 mm)",
+                &scarred,
+                around(0.1 * MM, 0.0, tau),
+                false,
+            ),
+            (
+                "scarred, clear (in the scar, 25 um short of it, +-5 deg)",
+                &scarred,
+                in_scar(-25e-6, 5.0, 0.05 * MM),
+                false,
+            ),
+            (
+                "noisy scar (+-1 um), ball in it (1 um deeper, +-30 deg)",
+                &noisy,
+                in_scar(1e-6, 30.0, 0.3 * MM),
+                true,
+            ),
+            (
+                "groove (swept +-20 um), ball in it (1 um deeper, +-30 deg)",
+                &groove,
+                in_groove(1e-6),
+                true,
+            ),
+        ];
+        for (name, q, cs, expect_contact) in &cases {
+            let mut projections = 0u64;
+            for &c in cs.iter() {
+                let k = q.contacts(c, RB);
+                assert_eq!(!k.is_empty(), *expect_contact, "{name} {c:?}");
+                projections += k.projections() as u64;
+            }
+            let run = |calls: usize| {
+                let mut sum = 0.0;
+                let start = Instant::now();
+                for i in 0..calls {
+                    let c = black_box(cs[i % cs.len()]);
+                    sum += q
+                        .contacts(c, black_box(RB))
+                        .iter()
+                        .map(|k| k.penetration)
+                        .sum::<f64>();
+                }
+                black_box(sum);
+                start.elapsed().as_secs_f64()
+            };
+            // About half a second per case.
+            let calls = ((0.5 / (run(2000) / 2000.0)) as usize).clamp(2000, 4_000_000);
+            let ns = run(calls) * 1e9 / calls as f64;
+            println!(
+                "PocketQuery::contacts, {name}: {ns:.0} ns per call ({:.2} patch projections per \
+                 call)",
+                projections as f64 / cs.len() as f64
+            );
+        }
+    }
+
+    /// Cost per `contacts()` call for a ball nearly filling the 96 x 16 reference pocket, in
+    /// contact and clear of the walls (broad phase only), and, for comparison, the same
+    /// nearest-point search with one parry `TriMesh` per half (no patches). For the benchmark
+    /// note: `cargo test --release --lib geometry::queries -- --ignored --nocapture`.
+    #[test]
+    #[ignore]
+    fn cost_per_query() {
+        let mesh = cylindrical_pocket(RC, W_MIN, W_MAX, [96, 16]).unwrap();
+        let q = PocketQuery::new(&mesh, PocketAxis::for_shape(PocketShape::Cylindrical)).unwrap();
+        let centres = |offset: f64| -> Vec<[f64; 3]> {
+            (0..1024)
+                .map(|i| {
+                    let a = 2.0 * std::f64::consts::PI * i as f64 / 1024.0;
+                    let w = W_MIN + (W_MAX - W_MIN) * ((i * 37) % 1024) as f64 / 1024.0;
+                    [offset * a.cos(), offset * a.sin(), w]
+                })
+                .collect()
+        };
+        let time = |f: &dyn Fn([f64; 3]) -> f64, cs: &[[f64; 3]], calls: usize| {
+            let mut sum = 0.0;
+            let start = Instant::now();
+            for i in 0..calls {
+                sum += f(black_box(cs[i % cs.len()]));
+            }
+            black_box(sum);
+            start.elapsed().as_secs_f64() * 1e9 / calls as f64
+        };
+        let cases = [
+            ("in contact (offset 0.2 mm)", centres(0.2 * MM), true),
+            (
+                "in contact (offset 0.13 mm, just past the clearance)",
+                centres(0.13 * MM),
+                true,
+            ),
+            ("clear, centred", centres(0.0), false),
+            ("clear, offset 0.1 mm", centres(0.1 * MM), false),
+        ];
+        for (name, cs, expect_contact) in &cases {
+            let mut projections = 0u64;
+            for &c in cs.iter() {
+                let k = q.contacts(c, RB);
+                assert_eq!(!k.is_empty(), *expect_contact, "{name}");
+                projections += k.projections() as u64;
+            }
+            let ns = time(
+                &|c| {
+                    q.contacts(c, black_box(RB))
+                        .iter()
+                        .map(|k| k.penetration)
+                        .sum()
+                },
+                cs,
+                2_000_000,
+            );
+            println!(
+                "PocketQuery::contacts, 96x16 cylindrical pocket, {name}: {ns:.0} ns per call \
+                 ({:.2} patch projections per call)",
+                projections as f64 / cs.len() as f64
+            );
+        }
+        // Baseline: one TriMesh per half, as parry's own tree prunes it.
+        let halves = TriMeshHalves::new(&mesh);
+        let baseline = |c: [f64; 3]| halves.distance_sum(c);
+        let ns = time(&baseline, &cases[0].1, 100_000);
+        println!(
+            "baseline, one parry TriMesh per half, in contact (offset 0.2 mm): {ns:.0} ns per call"
+        );
+    }
+}

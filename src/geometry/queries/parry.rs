@@ -1,0 +1,122 @@
+//! The one file of the crate that names parry3d: a leaf's triangle ([`Tri`]), whose nearest
+//! point to a ball centre is parry's projection onto the triangle (Voronoi regions of its
+//! vertices, edges and face; degenerate triangles included), with what the plane test before
+//! it needs. Its types stay here: the rest of the module sees nalgebra vectors.
+
+use crate::geometry::mesh::Mesh;
+use nalgebra::Vector3;
+use parry3d_f64::math::Vector;
+use parry3d_f64::query::PointQuery;
+#[cfg(test)]
+use parry3d_f64::shape::TriMesh;
+use parry3d_f64::shape::Triangle;
+
+/// A triangle of a half: parry's triangle (which finds the nearest point, degenerate triangles
+/// included) and what the plane test before it needs.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Tri {
+    pub(super) a: Vector3<f64>,
+    shape: Triangle,
+    /// Unit normal (zero for a degenerate triangle), and how far the triangle's points can be
+    /// from the plane through `a` normal to it: the height of `b` and `c` above it, and a
+    /// margin for rounding. The distance from a point to the triangle is at least its height
+    /// above that plane less `flat`, whatever the normal's accuracy.
+    pub(super) normal: Vector3<f64>,
+    pub(super) flat: f64,
+    /// Index in the original mesh.
+    pub(super) original: u32,
+}
+
+impl Tri {
+    pub(super) fn new(mesh: &Mesh, t: usize) -> Self {
+        let [a, b, c] = mesh.corners(t);
+        let (ab, ac) = (b - a, c - a);
+        let normal = mesh.normal(t);
+        Self {
+            a,
+            shape: Triangle::new(to_parry(&a), to_parry(&b), to_parry(&c)),
+            normal,
+            flat: normal.dot(&ab).abs().max(normal.dot(&ac).abs())
+                + 1e-12 * (ab.norm() + ac.norm()),
+            original: t as u32,
+        }
+    }
+
+    /// The point of the triangle nearest `p` (parry's projection onto the triangle as a
+    /// surface, Voronoi regions of its vertices, edges and face).
+    #[inline]
+    pub(super) fn nearest(&self, p: &Vector3<f64>) -> Vector3<f64> {
+        let q = self.shape.project_local_point(to_parry(p), false).point;
+        Vector3::new(q.x, q.y, q.z)
+    }
+}
+
+fn to_parry(p: &Vector3<f64>) -> Vector {
+    Vector::new(p.x, p.y, p.z)
+}
+
+/// The search the patch trees replaced, for the cost test's baseline: one parry `TriMesh` per
+/// half of a pocket mesh (leading: centroid v > 0; trailing), searched by parry's own tree.
+#[cfg(test)]
+pub(super) struct TriMeshHalves(Vec<TriMesh>);
+
+#[cfg(test)]
+impl TriMeshHalves {
+    pub(super) fn new(mesh: &Mesh) -> Self {
+        let vertices: Vec<Vector> = mesh.vertices.iter().map(|&p| to_parry(&p.into())).collect();
+        Self(
+            [true, false]
+                .iter()
+                .map(|&leading| {
+                    let idx = (0..mesh.triangles.len())
+                        .filter(|&t| (mesh.centroid(t).y > 0.0) == leading)
+                        .map(|t| mesh.triangles[t])
+                        .collect();
+                    TriMesh::new(vertices.clone(), idx).unwrap()
+                })
+                .collect(),
+        )
+    }
+
+    /// The distances from `c` (pocket frame, m) to the nearest point of each half, summed, m.
+    pub(super) fn distance_sum(&self, c: [f64; 3]) -> f64 {
+        let c = to_parry(&c.into());
+        self.0
+            .iter()
+            .map(|h| (h.project_local_point(c, false).point - c).length())
+            .sum()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::distance::point_triangle_distance;
+    use super::super::test_pockets::Lcg;
+    use super::*;
+
+    /// parry's nearest point of a triangle ([`Tri::nearest`]) against the plane-or-edges
+    /// distance ([`point_triangle_distance`]): random triangles (acute, obtuse, thin) and
+    /// points all around them, in every region; and the plane test's slack `flat` holds.
+    #[test]
+    fn nearest_point_of_a_triangle_is_exact() {
+        let mut rng = Lcg(31);
+        let mut r3 = |k: f64| Vector3::new(rng.uniform(), rng.uniform(), rng.uniform()) * k;
+        for i in 0..20_000 {
+            let (a, b) = (r3(1.0), r3(1.0));
+            // Every tenth one thin: c near the line ab.
+            let c = if i % 10 == 0 {
+                a + (b - a) * 1.7 + r3(1e-3)
+            } else {
+                r3(1.0)
+            };
+            let mesh = Mesh::new(vec![a.into(), b.into(), c.into()], vec![[0, 1, 2]]);
+            let tri = Tri::new(&mesh, 0);
+            let p = r3(3.0) - Vector3::repeat(1.0);
+            let d = (tri.nearest(&p) - p).norm();
+            let exact = point_triangle_distance(&p, &[a, b, c]);
+            assert!((d - exact).abs() < 1e-13, "{i}: {d} vs {exact}");
+            let ap = p - tri.a;
+            assert!((tri.normal.dot(&ap).abs() - tri.flat).max(0.0) <= exact + 1e-15);
+        }
+    }
+}

@@ -1,0 +1,386 @@
+//! A half of the pocket as a binary tree of nested patches ([`Half`]): median splits of the
+//! triangle centroids along their longest extent, down to leaves of at most
+//! [`PATCH_TRIANGLES`] triangles, each node with its exact lower bounds on the distance
+//! ([`super::bounds`]) about the axis and about every focal point of the half
+//! ([`super::focal`]); and the nearest-point search that descends it, nearer bound first,
+//! passing over every node whose bound is at or beyond the best distance found (the
+//! [module docs](super), "Trees of patches").
+
+use super::bounds::{AxisBound, Cone, ShellBound};
+use super::distance::{Axis, point_triangle_distance};
+use super::focal::{FOCAL_REACH, Focal, find_focal_points};
+use super::parry::Tri;
+use crate::geometry::mesh::Mesh;
+use nalgebra::Vector3;
+
+/// Most triangles in a leaf (a patch) of a half's tree.
+pub const PATCH_TRIANGLES: usize = 8;
+
+/// Entries of the search stack: one deferred sibling per tree level, and the median splits of
+/// at most 2^32 triangles make trees at most 31 levels deep.
+const STACK: usize = 40;
+
+/// A node of a half's tree: its triangles are `tris[range]`; an inner node has two children.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Node {
+    pub(super) bound: AxisBound,
+    pub(super) range: [u32; 2],
+    pub(super) children: Option<[u32; 2]>,
+}
+
+/// One half of the pocket: its triangles (in the order of the tree's leaves), the tree (root
+/// first), its focal points, and the bound of every node about every focal point
+/// (`shells[node * focal.len() + k]`).
+#[derive(Debug, Clone, Default)]
+pub(super) struct Half {
+    pub(super) tris: Vec<Tri>,
+    pub(super) nodes: Vec<Node>,
+    pub(super) focal: Vec<Focal>,
+    pub(super) shells: Vec<ShellBound>,
+}
+
+impl Half {
+    /// The half of `mesh` made of the triangles `members` (mesh indices; `rho[t]` the exact
+    /// distance of triangle `t` from `axis`, m): its tree, its focal points and every node's
+    /// bounds; empty for no members.
+    pub(super) fn new(mesh: &Mesh, axis: &Axis, mut members: Vec<u32>, rho: &[f64]) -> Self {
+        if members.is_empty() {
+            return Self::default();
+        }
+        let centroids: Vec<Vector3<f64>> = (0..mesh.triangles.len())
+            .map(|t| mesh.centroid(t))
+            .collect();
+        let mut ranges = Vec::new();
+        split(&mut members, 0, &centroids, &mut ranges);
+        let nodes: Vec<Node> = ranges
+            .iter()
+            .map(|&(range, children)| Node {
+                bound: AxisBound::of(
+                    mesh,
+                    axis,
+                    &members[range[0] as usize..range[1] as usize],
+                    rho,
+                ),
+                range,
+                children,
+            })
+            .collect();
+        let tris = members
+            .iter()
+            .map(|&t| Tri::new(mesh, t as usize))
+            .collect();
+        let mut half = Self {
+            tris,
+            nodes,
+            focal: Vec::new(),
+            shells: Vec::new(),
+        };
+        half.find_focal_points(mesh, axis, &members);
+        half
+    }
+
+    /// The focal points of the half ([`find_focal_points`]), and the shells about them.
+    fn find_focal_points(&mut self, mesh: &Mesh, axis: &Axis, members: &[u32]) {
+        let leaves: Vec<&[u32]> = self
+            .nodes
+            .iter()
+            .filter(|n| n.children.is_none())
+            .map(|n| &members[n.range[0] as usize..n.range[1] as usize])
+            .collect();
+        let points = find_focal_points(mesh, axis, &leaves, self.nodes[0].bound.rho_min);
+        let k = points.len();
+        if k == 0 {
+            return;
+        }
+        let mut shells = vec![
+            ShellBound {
+                r_in: 0.0,
+                r_out: 0.0,
+                cone: Cone::None
+            };
+            self.nodes.len() * k
+        ];
+        let mut r = vec![f64::INFINITY; mesh.triangles.len()];
+        for (j, f) in points.iter().enumerate() {
+            for &t in members {
+                r[t as usize] = point_triangle_distance(f, &mesh.corners(t as usize));
+            }
+            for (i, node) in self.nodes.iter().enumerate() {
+                let tris = &members[node.range[0] as usize..node.range[1] as usize];
+                shells[i * k + j] = ShellBound::of(mesh, f, tris, &r);
+            }
+        }
+        self.focal = points
+            .iter()
+            .enumerate()
+            .map(|(j, &point)| Focal {
+                point,
+                reach: FOCAL_REACH * shells[j].r_in,
+            })
+            .collect();
+        self.shells = shells;
+    }
+
+    /// The point of the half nearest `centre` if closer than `max_dist`: (point, original
+    /// triangle, distance), and the number of leaves searched. The tree is descended nearer
+    /// child first, passing over every node whose bound is at or beyond the best distance so
+    /// far: exact, as every triangle passed over is at least that far.
+    pub(super) fn nearest(
+        &self,
+        axis: &Axis,
+        centre: &Vector3<f64>,
+        max_dist: f64,
+    ) -> (Option<(Vector3<f64>, u32, f64)>, u16) {
+        if self.nodes.is_empty() {
+            return (None, 0);
+        }
+        let (s, dir, t) = axis.decompose(centre);
+        // The focal point nearest the centre, if within its reach: (index, unit direction
+        // from it, distance).
+        let mut focal: Option<(usize, Vector3<f64>, f64)> = None;
+        for (k, f) in self.focal.iter().enumerate() {
+            let delta = centre - f.point;
+            let e = delta.norm();
+            if e < f.reach && focal.is_none_or(|(_, _, best)| e < best) {
+                let dir = if e > 0.0 { delta / e } else { Vector3::zeros() };
+                focal = Some((k, dir, e));
+            }
+        }
+        let k_count = self.focal.len();
+        // Squared lower bound of a node's distance: the larger of the shell's (first, the
+        // tighter near a scar) and the axis bound's (only if the shell's is below `best2`).
+        let bound = |node: u32, best2: f64| -> f64 {
+            let axis_bound = || {
+                self.nodes[node as usize]
+                    .bound
+                    .lower_bound_squared(s, &dir, t)
+            };
+            match focal {
+                Some((k, f_dir, e)) => {
+                    let lb =
+                        self.shells[node as usize * k_count + k].lower_bound_squared(&f_dir, e);
+                    if lb < best2 { lb.max(axis_bound()) } else { lb }
+                }
+                None => axis_bound(),
+            }
+        };
+        // Squared distances from here on.
+        let mut best2 = max_dist * max_dist;
+        let mut found = None;
+        let mut projections = 0u16;
+        // Nodes to search, with their bounds: at most one deferred sibling per level.
+        let mut stack = [(0u32, 0.0f64); STACK];
+        let mut top = 0;
+        let lb = bound(0, best2);
+        if lb < best2 {
+            stack[0] = (0, lb);
+            top = 1;
+        }
+        while top > 0 {
+            top -= 1;
+            let (i, lb) = stack[top];
+            if lb >= best2 {
+                continue;
+            }
+            let node = &self.nodes[i as usize];
+            match node.children {
+                Some([l, r]) => {
+                    let (bl, br) = (bound(l, best2), bound(r, best2));
+                    // The nearer child on top.
+                    let (near, far) = if bl <= br {
+                        ((l, bl), (r, br))
+                    } else {
+                        ((r, br), (l, bl))
+                    };
+                    for c in [far, near] {
+                        if c.1 < best2 {
+                            stack[top] = c;
+                            top += 1;
+                        }
+                    }
+                }
+                None => {
+                    projections = projections.saturating_add(1);
+                    for tri in &self.tris[node.range[0] as usize..node.range[1] as usize] {
+                        let ap = centre - tri.a;
+                        let height = (tri.normal.dot(&ap).abs() - tri.flat).max(0.0);
+                        if height * height >= best2 {
+                            continue;
+                        }
+                        let point = tri.nearest(centre);
+                        let d2 = (centre - point).norm_squared();
+                        if d2 < best2 {
+                            best2 = d2;
+                            found = Some((point, tri.original));
+                        }
+                    }
+                }
+            }
+        }
+        (
+            found.map(|(point, t)| (point, t, (point - centre).norm())),
+            projections,
+        )
+    }
+}
+
+/// Order `members[..]` (starting at `offset` in the half's order) for a tree: push this node's
+/// range and children to `nodes` (root first, depth first); leaves at most
+/// [`PATCH_TRIANGLES`]. Median split along the longest extent of the centroids. Returns the
+/// node's index.
+fn split(
+    members: &mut [u32],
+    offset: u32,
+    centroids: &[Vector3<f64>],
+    nodes: &mut Vec<([u32; 2], Option<[u32; 2]>)>,
+) -> u32 {
+    let index = nodes.len() as u32;
+    let range = [offset, offset + members.len() as u32];
+    nodes.push((range, None));
+    if members.len() <= PATCH_TRIANGLES {
+        return index;
+    }
+    let (mut lo, mut hi) = (
+        Vector3::repeat(f64::INFINITY),
+        Vector3::repeat(f64::NEG_INFINITY),
+    );
+    for &t in members.iter() {
+        lo = lo.inf(&centroids[t as usize]);
+        hi = hi.sup(&centroids[t as usize]);
+    }
+    let k = (hi - lo).imax();
+    let mid = members.len() / 2;
+    members.select_nth_unstable_by(mid, |&a, &b| {
+        centroids[a as usize][k]
+            .total_cmp(&centroids[b as usize][k])
+            .then(a.cmp(&b))
+    });
+    let (left, right) = members.split_at_mut(mid);
+    let l = split(left, offset, centroids, nodes);
+    let r = split(right, offset + mid as u32, centroids, nodes);
+    nodes[index as usize].1 = Some([l, r]);
+    index
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::distance::point_triangle_distance;
+    use super::super::test_pockets::*;
+    use super::super::{PocketAxis, PocketQuery};
+    use crate::geometry::generate::{cylindrical_pocket, spherical_pocket};
+    use crate::scenario::PocketShape;
+    use nalgebra::Vector3;
+
+    /// The patched search returns the same nearest point as an exhaustive search of each half
+    /// (exact point-triangle distances over every triangle), on worn-like meshes: the vertices
+    /// of the reference pockets moved radially by up to +-20 um at random; the scarred pocket
+    /// ([`scarred_pocket`]), whose conforming scar puts a ball in it at nearly the same
+    /// distance from hundreds of triangles; and the less ideal scars ([`imperfect_scar`]: noisy
+    /// by +-1 um, a groove swept +-20 um). 4000 ball centres per mesh, up to 0.3 mm off the
+    /// axis (the scarred pockets: half of them pressed into the scar, +-20 um about its
+    /// surface); distances agree to 1e-15 m, and both find nothing when nothing is within the
+    /// ball radius.
+    #[test]
+    fn patched_search_equals_exhaustive_search() {
+        let mut rng = Lcg(12345);
+        for (shape, scar) in [
+            (PocketShape::Cylindrical, None),
+            (PocketShape::Spherical, None),
+            (PocketShape::Cylindrical, Some((0.0, 0.0))),
+            (PocketShape::Cylindrical, Some((0.0, 1e-6))),
+            (PocketShape::Cylindrical, Some((20e-6, 0.0))),
+        ] {
+            let scarred = scar.is_some();
+            let mut mesh = match (shape, scar) {
+                (_, Some((0.0, 0.0))) => scarred_pocket(),
+                (_, Some((sweep, noise))) => imperfect_scar(sweep, noise, &mut rng),
+                (PocketShape::Cylindrical, _) => {
+                    cylindrical_pocket(RC, W_MIN, W_MAX, [96, 16]).unwrap()
+                }
+                (PocketShape::Spherical, _) => {
+                    spherical_pocket(RC, W_MIN, W_MAX, [96, 16]).unwrap()
+                }
+            };
+            for p in mesh.vertices.iter_mut().filter(|_| !scarred) {
+                let k = 1.0 + (rng.uniform() - 0.5) * 2.0 * 0.02 * MM / RC;
+                match shape {
+                    PocketShape::Cylindrical => (p[0], p[1]) = (p[0] * k, p[1] * k),
+                    PocketShape::Spherical => *p = p.map(|x| x * k),
+                }
+            }
+            let q = PocketQuery::new(&mesh, PocketAxis::for_shape(shape)).unwrap();
+            let mut found = 0;
+            let mut searched = 0u64;
+            for i in 0..4000 {
+                let c = random_centre(&mut rng, shape, scarred && i % 2 == 0);
+                for h in 0..2 {
+                    let exhaustive = (0..mesh.triangles.len())
+                        .filter(|&t| (mesh.centroid(t).y > 0.0) == (h == 0))
+                        .map(|t| point_triangle_distance(&c, &mesh.corners(t)))
+                        .fold(f64::INFINITY, f64::min);
+                    let (nearest, projections) = q.nearest_in_half(h, &c, RB);
+                    searched += projections as u64;
+                    match nearest {
+                        Some((p, t, d)) => {
+                            assert!(
+                                (d - exhaustive).abs() < 1e-15,
+                                "{shape:?} {c:?} half {h}: {d} vs {exhaustive}"
+                            );
+                            assert!(
+                                (point_triangle_distance(&c, &mesh.corners(t as usize)) - d).abs()
+                                    < 1e-15
+                            );
+                            assert!(((p - c).norm() - d).abs() < 1e-15);
+                            found += 1;
+                        }
+                        None => assert!(
+                            exhaustive >= RB,
+                            "{shape:?} {c:?} half {h}: missed {exhaustive}"
+                        ),
+                    }
+                }
+            }
+            println!(
+                "{shape:?}, scar {scar:?}: {found} half-contacts in 4000 balls, {:.2} patches \
+                 searched per ball",
+                searched as f64 / 4000.0
+            );
+            assert!(found > 1000);
+        }
+    }
+
+    /// Degenerate triangles (a repeated vertex, three collinear vertices) are searched by their
+    /// edges: the same distances as the exhaustive search.
+    #[test]
+    fn degenerate_triangles_are_searched_by_their_edges() {
+        let mut mesh = cylindrical_pocket(RC, W_MIN, W_MAX, [24, 4]).unwrap();
+        let q_before = PocketQuery::new(&mesh, PocketAxis::for_shape(PocketShape::Cylindrical));
+        assert!(q_before.is_ok());
+        // Triangle 0 collapsed onto its first edge's midpoint line, triangle 1 onto a vertex.
+        let [a, b, _] = mesh.triangles[0];
+        let mid = (mesh.vertex(a as usize) + mesh.vertex(b as usize)) / 2.0;
+        let c = mesh.vertices.len() as u32;
+        mesh.vertices.push(mid.into());
+        mesh.triangles[0][2] = c;
+        let [a, _, _] = mesh.triangles[1];
+        mesh.triangles[1] = [a, a, a];
+        let q = PocketQuery::new(&mesh, PocketAxis::for_shape(PocketShape::Cylindrical)).unwrap();
+        let mut rng = Lcg(5);
+        for _ in 0..500 {
+            let target = mesh.centroid(rng.uniform() as usize % 2);
+            let c = target * (1.0 - 0.05 * rng.uniform())
+                + Vector3::new(rng.uniform(), rng.uniform(), rng.uniform()) * 0.2 * MM;
+            for h in 0..2 {
+                let exhaustive = (0..mesh.triangles.len())
+                    .filter(|&t| (mesh.centroid(t).y > 0.0) == (h == 0))
+                    .map(|t| point_triangle_distance(&c, &mesh.corners(t)))
+                    .fold(f64::INFINITY, f64::min);
+                let (nearest, _) = q.nearest_in_half(h, &c, RB);
+                match nearest {
+                    Some((_, _, d)) => assert!((d - exhaustive).abs() < 1e-15, "{d} {exhaustive}"),
+                    None => assert!(exhaustive >= RB),
+                }
+            }
+        }
+    }
+}
