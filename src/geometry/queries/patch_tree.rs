@@ -268,8 +268,18 @@ mod tests {
     use super::super::test_pockets::*;
     use super::super::{PocketAxis, PocketQuery};
     use crate::geometry::generate::{cylindrical_pocket, spherical_pocket};
+    use crate::geometry::mesh::Mesh;
     use crate::scenario::PocketShape;
     use nalgebra::Vector3;
+
+    /// The distance from `c` to half `h` (0 leading, 1 trailing) of `mesh`, by the exact
+    /// point-triangle distance to every triangle of the half, m.
+    fn exhaustive_distance(mesh: &Mesh, h: usize, c: &Vector3<f64>) -> f64 {
+        (0..mesh.triangles.len())
+            .filter(|&t| (mesh.centroid(t).y > 0.0) == (h == 0))
+            .map(|t| point_triangle_distance(c, &mesh.corners(t)))
+            .fold(f64::INFINITY, f64::min)
+    }
 
     /// The patched search returns the same nearest point as an exhaustive search of each half
     /// (exact point-triangle distances over every triangle), on worn-like meshes: the vertices
@@ -314,10 +324,7 @@ mod tests {
             for i in 0..4000 {
                 let c = random_centre(&mut rng, shape, scarred && i % 2 == 0);
                 for h in 0..2 {
-                    let exhaustive = (0..mesh.triangles.len())
-                        .filter(|&t| (mesh.centroid(t).y > 0.0) == (h == 0))
-                        .map(|t| point_triangle_distance(&c, &mesh.corners(t)))
-                        .fold(f64::INFINITY, f64::min);
+                    let exhaustive = exhaustive_distance(&mesh, h, &c);
                     let (nearest, projections) = q.nearest_in_half(h, &c, RB);
                     searched += projections as u64;
                     match nearest {
@@ -371,10 +378,7 @@ mod tests {
             let c = target * (1.0 - 0.05 * rng.uniform())
                 + Vector3::new(rng.uniform(), rng.uniform(), rng.uniform()) * 0.2 * MM;
             for h in 0..2 {
-                let exhaustive = (0..mesh.triangles.len())
-                    .filter(|&t| (mesh.centroid(t).y > 0.0) == (h == 0))
-                    .map(|t| point_triangle_distance(&c, &mesh.corners(t)))
-                    .fold(f64::INFINITY, f64::min);
+                let exhaustive = exhaustive_distance(&mesh, h, &c);
                 let (nearest, _) = q.nearest_in_half(h, &c, RB);
                 match nearest {
                     Some((_, _, d)) => assert!((d - exhaustive).abs() < 1e-15, "{d} {exhaustive}"),
