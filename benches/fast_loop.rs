@@ -13,7 +13,7 @@ mod common;
 use cagewear::dynamics::integrator::{Integrator, OdeSystem};
 use cagewear::dynamics::{self, Equations, RunLength, Setup, State};
 use cagewear::geometry::queries::WallMemory;
-use cagewear::interfaces::ball_race::BallMotion;
+use cagewear::interfaces::motion::BallMotion;
 use cagewear::interfaces::{ball_pocket, ball_race, cage_land};
 use cagewear::observed::summary::{SampleStatistics, SummarySink};
 use std::time::Instant;

@@ -25,14 +25,15 @@
 
 use super::state::{Ball, Cage, Layout, State, Wear, put_body, put_ring};
 use crate::contact::wear_law::{Law, Wearing};
+use crate::contact::winkler;
 use crate::geometry::at_speed::CageSurfaces;
 use crate::geometry::generate::PocketFrame;
+use crate::geometry::land_faces::GuideFaces;
 use crate::geometry::queries::{PocketQuery, WallMemory};
 use crate::interfaces::ball_pocket::{self, PocketOutput, PocketSettings};
-use crate::interfaces::ball_race::{
-    self, BallMotion, ContactOutput, ContactSettings, Groove, RaceMotion,
-};
-use crate::interfaces::cage_land::{self, GuideFaces, Land, LandOutput, LandSettings, Pose};
+use crate::interfaces::ball_race::{self, ContactOutput, ContactSettings, Groove};
+use crate::interfaces::cage_land::{self, Land, LandOutput, LandSettings};
+use crate::interfaces::motion::{BallMotion, Pose, RaceMotion};
 use crate::model::{Model, OperatingPoint};
 use crate::operating::OperatingGeometry;
 use nalgebra::{Matrix3, Quaternion, Rotation3, UnitQuaternion, Vector3};
@@ -197,7 +198,7 @@ impl Params {
         );
         let cage_mass = model.cage_body.mass;
         let land_settings = LandSettings {
-            foundation_modulus: LandSettings::foundation_modulus(
+            foundation_modulus: winkler::foundation_modulus(
                 c.material.elastic_modulus_pa,
                 c.material.poisson_ratio,
                 0.5 * (c.outside_diameter - c.inside_diameter),
