@@ -91,46 +91,18 @@ pub struct InnerRaceSummary {
     pub position_mean_m: [f64; 3],
 }
 
-/// The cage after the transient: its motion, its contacts and the stability verdict
-/// (see [`crate::stability`] for how each is measured).
+/// The cage after the transient: its mass and operating clearance, then its motion, its
+/// contacts and the stability verdict ([`Stability`], flattened into the same section).
 #[derive(Debug, Clone, Serialize)]
 pub struct CageSummary {
     /// Mass, kg.
     pub mass_kg: f64,
-    /// Mean speed about the bearing axis, rad/s.
-    pub speed_mean_rad_s: f64,
-    /// Mean angular speed of its centre's whirl about the bearing axis, rad/s.
-    pub whirl_speed_mean_rad_s: f64,
-    /// Whirl speed over cage speed, dimensionless.
-    pub whirl_ratio: f64,
-    /// Mean distance of its centre from the bearing axis, m.
-    pub orbit_radius_mean_m: f64,
-    /// Standard deviation of that distance, m.
-    pub orbit_radius_std_m: f64,
-    /// Ratio of the orbit scatter's principal axes (1 a circle, 0 a line), dimensionless.
-    pub orbit_shape: f64,
     /// Diametral clearance between its guiding surface and the land at the start, at speed, m.
     pub operating_land_clearance_diametral_m: f64,
     /// Centrifugal radial growth of its bore at the starting speed, m.
     pub bore_growth_m: f64,
-    /// Share of the time the land carries load, dimensionless.
-    pub land_contact_fraction: f64,
-    /// Mean land force, N.
-    pub land_force_mean_n: f64,
-    /// Standard deviation of the land force, N.
-    pub land_force_std_n: f64,
-    /// Largest pocket force, N.
-    pub pocket_force_peak_n: f64,
-    /// Mean pocket force while in contact, N.
-    pub pocket_force_mean_n: f64,
-    /// Pocket collisions (a pocket that carried no load carrying one), count.
-    pub pocket_collisions: u64,
-    /// Pocket collisions per shaft revolution.
-    pub pocket_collisions_per_revolution: f64,
-    /// The stability verdict.
-    pub stable: bool,
-    /// Why the verdict is what it is.
-    pub stability_criterion: String,
+    #[serde(flatten)]
+    pub motion: Stability,
 }
 
 impl DynamicsSummary {
@@ -200,23 +172,9 @@ impl CageSummary {
     fn new(model: &Model, setup: &Setup, s: &Stability) -> Self {
         Self {
             mass_kg: model.cage_body.mass,
-            speed_mean_rad_s: s.speed_mean_rad_s,
-            whirl_speed_mean_rad_s: s.whirl_speed_mean_rad_s,
-            whirl_ratio: s.whirl_ratio,
-            orbit_radius_mean_m: s.orbit_radius_mean_m,
-            orbit_radius_std_m: s.orbit_radius_std_m,
-            orbit_shape: s.orbit_shape,
             operating_land_clearance_diametral_m: setup.land_clearance,
             bore_growth_m: setup.cage_growth.bore_shift_m,
-            land_contact_fraction: s.land_contact_fraction,
-            land_force_mean_n: s.land_force_mean_n,
-            land_force_std_n: s.land_force_std_n,
-            pocket_force_peak_n: s.pocket_force_peak_n,
-            pocket_force_mean_n: s.pocket_force_mean_n,
-            pocket_collisions: s.pocket_collisions,
-            pocket_collisions_per_revolution: s.pocket_collisions_per_revolution,
-            stable: s.stable,
-            stability_criterion: s.criterion.clone(),
+            motion: s.clone(),
         }
     }
 }

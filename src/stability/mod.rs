@@ -50,26 +50,37 @@ pub struct StabilitySink {
     land_force: Running,
 }
 
-/// The cage section of `summary.json`.
+/// The cage's motion and contacts after the transient, and the verdict (flattened into the
+/// `cage` section of `summary.json`).
 #[derive(Debug, Clone, Serialize)]
 pub struct Stability {
+    /// Mean speed about the bearing axis, rad/s.
     pub speed_mean_rad_s: f64,
+    /// Mean angular speed of its centre's whirl about the bearing axis, rad/s.
     pub whirl_speed_mean_rad_s: f64,
+    /// Whirl speed over cage speed, dimensionless.
     pub whirl_ratio: f64,
+    /// Mean distance of its centre from the bearing axis, m.
     pub orbit_radius_mean_m: f64,
+    /// Standard deviation of that distance, m.
     pub orbit_radius_std_m: f64,
-    /// Ratio of the orbit scatter's principal axes (1 circle, 0 line).
+    /// Ratio of the orbit scatter's principal axes (1 a circle or a point, 0 a line).
     pub orbit_shape: f64,
+    /// Pocket collisions (a pocket that carried no load carrying one), count.
     pub pocket_collisions: u64,
     pub pocket_collisions_per_revolution: f64,
+    /// Largest pocket force, N.
     pub pocket_force_peak_n: f64,
-    /// Mean pocket force while in contact.
+    /// Mean pocket force while in contact, N.
     pub pocket_force_mean_n: f64,
+    /// Share of the time the land carries load.
     pub land_contact_fraction: f64,
+    /// Mean and standard deviation of the land force, N.
     pub land_force_mean_n: f64,
     pub land_force_std_n: f64,
     pub stable: bool,
     /// Why the verdict is what it is.
+    #[serde(rename = "stability_criterion")]
     pub criterion: String,
 }
 
