@@ -10,8 +10,11 @@
 # --quick shortens the run to 3 epochs (a minute or two); without it the whole reference run
 # goes to the cage's life (about 5 minutes a binary on a 2-core machine).
 #
-# The base is built from a git worktree into this checkout's own target directory, so the
-# dependencies are built once and shared; the two binaries are kept under
+# The base is built from a git worktree into a target directory of its own
+# (target/same-numbers/base-target, seeded once with a copy of this checkout's compiled
+# dependencies): two source trees building into one target directory let cargo take one's
+# artifacts for the other's, and the comparison would be of a binary with itself. The script
+# refuses two identical binaries from differing sources. The binaries are kept under
 # target/same-numbers/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -27,10 +30,20 @@ work="$root/target/same-numbers"
 mkdir -p "$work"
 target_dir=$(cargo metadata --format-version 1 --no-deps | python3 -c 'import json,sys; print(json.load(sys.stdin)["target_directory"])')
 
-build() { # build DIR NAME: the release binary of the tree in DIR, copied to $work/NAME
-    (cd "$1" && CARGO_TARGET_DIR="$target_dir" cargo build --release --quiet --bin cagewear)
-    cp "$target_dir/release/cagewear" "$work/$2"
+build() { # build DIR TARGET NAME: the release binary of the tree in DIR, copied to $work/NAME
+    (cd "$1" && CARGO_TARGET_DIR="$2" cargo build --release --quiet --bin cagewear)
+    cp "$2/release/cagewear" "$work/$3"
 }
+
+base_target="$work/base-target"
+if [ ! -d "$base_target/release" ]; then
+    echo "same-numbers: seeding $base_target with the compiled dependencies"
+    mkdir -p "$base_target"
+    cp -a "$target_dir/release" "$base_target/"
+fi
+# Never this crate's own artifacts from the other tree.
+rm -rf "$base_target"/release/.fingerprint/cagewear-* "$base_target"/release/deps/*cagewear* \
+    "$base_target"/release/cagewear "$base_target"/release/libcagewear*
 
 tree="$work/base-tree"
 git worktree remove --force "$tree" >/dev/null 2>&1 || rm -rf "$tree"
@@ -38,9 +51,14 @@ git worktree prune
 git worktree add --detach --quiet "$tree" "$base"
 trap 'git worktree remove --force "$tree" >/dev/null 2>&1 || true' EXIT
 echo "same-numbers: building the base $(git rev-parse --short "$base")"
-build "$tree" base-cagewear
+build "$tree" "$base_target" base-cagewear
 echo "same-numbers: building the working tree"
-build "$root" new-cagewear
+build "$root" "$target_dir" new-cagewear
+if cmp -s "$work/base-cagewear" "$work/new-cagewear" \
+    && ! git diff --quiet "$base" -- src Cargo.toml Cargo.lock; then
+    echo "same-numbers: the two binaries are one file although the sources differ: a build was reused"
+    exit 1
+fi
 
 run_args=()
 if [ "$quick" = 1 ]; then
