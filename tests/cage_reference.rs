@@ -16,39 +16,56 @@ use std::path::Path;
 
 /// Timoshenko & Goodier (Theory of Elasticity, 3rd ed., §32): a free rotating annulus,
 /// `u(r) = rho w^2 / (8E) [(3+nu)(1-nu)(a^2+b^2) r + (3+nu)(1+nu) a^2 b^2 / r - (1-nu^2) r^3]`,
-/// written out here independently, with the cage's density raised by the ratio of its mass to
-/// the mass of its side rails (the pockets cut the wall through, so only the rails carry the
-/// hoop load). 1e-12 relative. And the figure itself: the reference cage at its speed grows by
-/// about 0.12 mm at the bore, far more than the 0.25 mm diametral land clearance leaves
-/// unnoticed.
+/// written out here independently, for both growth models: `annulus` with the cage
+/// material's density, `side_rails` with the density raised by the ratio of the cage's volume
+/// to its side rails' (the pockets cut the wall through, so only the rails carry the hoop
+/// load). 1e-12 relative. And the figures: at its speed the reference cage's bore grows by
+/// about 60 um as an annulus, about twice that on its side rails.
 #[test]
 fn cage_growth_matches_the_rotating_annulus() {
-    let m = model(&[]);
-    let omega = 2800.0;
-    let options = m.operating_geometry.clone();
-    let c = &m.cage;
-    let (a, b) = (0.5 * c.inside_diameter, 0.5 * c.outside_diameter);
-    let pocket = c.pocket_diameter(m.balls.diameter);
-    let rails = std::f64::consts::PI * (b * b - a * a) * (c.width - pocket);
-    let ratio = m.cage_body.mass / c.material.density_kg_m3 / rails;
-    let (rho, e, nu) = (
-        c.material.density_kg_m3 * ratio,
-        c.material.elastic_modulus_pa,
-        c.material.poisson_ratio,
-    );
-    for r in [a, 0.5 * (a + b), b] {
-        let expected = rho * omega * omega / (8.0 * e)
-            * ((3.0 + nu) * (1.0 - nu) * (a * a + b * b) * r
-                + (3.0 + nu) * (1.0 + nu) * a * a * b * b / r
-                - (1.0 - nu * nu) * r.powi(3));
-        let got = cagewear::operating::cage_radial_displacement(&m, omega, &options, r).unwrap();
-        assert!(
-            (got - expected).abs() < 1e-12 * expected,
-            "r = {r}: {got} vs {expected}"
+    for (choice, bore_range) in [("annulus", 50e-6..75e-6), ("side_rails", 100e-6..150e-6)] {
+        let m = model(&[&format!("operating_geometry.cage_growth_model={choice}")]);
+        let omega = 2800.0;
+        let options = m.operating_geometry.clone();
+        let c = &m.cage;
+        let (a, b) = (0.5 * c.inside_diameter, 0.5 * c.outside_diameter);
+        let ratio = if choice == "annulus" {
+            1.0
+        } else {
+            let pocket = c.pocket_diameter(m.balls.diameter);
+            let rails = std::f64::consts::PI * (b * b - a * a) * (c.width - pocket);
+            m.cage_body.mass / c.material.density_kg_m3 / rails
+        };
+        let (rho, e, nu) = (
+            c.material.density_kg_m3 * ratio,
+            c.material.elastic_modulus_pa,
+            c.material.poisson_ratio,
         );
+        for r in [a, 0.5 * (a + b), b] {
+            let expected = rho * omega * omega / (8.0 * e)
+                * ((3.0 + nu) * (1.0 - nu) * (a * a + b * b) * r
+                    + (3.0 + nu) * (1.0 + nu) * a * a * b * b / r
+                    - (1.0 - nu * nu) * r.powi(3));
+            let got =
+                cagewear::operating::cage_radial_displacement(&m, omega, &options, r).unwrap();
+            assert!(
+                (got - expected).abs() < 1e-12 * expected,
+                "{choice}, r = {r}: {got} vs {expected}"
+            );
+        }
+        let bore = cagewear::operating::cage_radial_displacement(&m, omega, &options, a).unwrap();
+        assert!(bore_range.contains(&bore), "{choice}: bore growth {bore} m");
     }
-    let bore = cagewear::operating::cage_radial_displacement(&m, omega, &options, a).unwrap();
-    assert!(bore > 100e-6 && bore < 150e-6, "bore growth {bore} m");
+}
+
+/// The reference's operating guide-land clearance, as the fast loop starts, is the study's
+/// 0.375 mm (Gupta et al. 1986: "0.375 mm after centrifugal expansion") within 5 %.
+#[test]
+fn reference_operating_land_clearance_is_the_studys() {
+    let m = model(&[]);
+    let setup = Setup::new(&m, &m.operating).unwrap();
+    let c = setup.land_clearance;
+    assert!((c - 0.375e-3).abs() < 0.05 * 0.375e-3, "{c} m");
 }
 
 /// `check` prints the operating land clearance the dynamics run with (the cage grown at the

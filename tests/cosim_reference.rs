@@ -201,5 +201,24 @@ fn zero_wear_coefficient_leaves_the_geometry_unchanged() {
     for r in s["epochs"].as_array().unwrap() {
         assert_eq!(r["cage_worn_volume_m3"].as_f64(), Some(0.0));
     }
+    // The first epoch runs on the land clearance `check` and `dynamics` report (the cage
+    // grown at the quasi-static balls' mean orbit), exactly; the later ones grow the cage at
+    // the speed it ran at, within a micrometre of it (the cage keeps the ball set's speed to
+    // a fraction of a per cent, and the growth goes as the square of the speed).
+    let start = cagewear::dynamics::Setup::new(&model, &model.operating)
+        .unwrap()
+        .land_clearance;
+    let epochs = s["epochs"].as_array().unwrap();
+    assert_eq!(
+        epochs[0]["operating_land_clearance_m"].as_f64(),
+        Some(start)
+    );
+    for r in &epochs[1..] {
+        let c = r["operating_land_clearance_m"].as_f64().unwrap();
+        assert!(
+            c != start && (c - start).abs() < 1e-6,
+            "{c} against {start}"
+        );
+    }
     std::fs::remove_dir_all(&out).ok();
 }

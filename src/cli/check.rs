@@ -50,6 +50,7 @@ fn derived_report(model: &Model) -> Result<String, Failure> {
             ring_growth: false,
             cage_growth: false,
             fits: false,
+            ..model.operating_geometry.clone()
         },
     )
     .map_err(Failure::run)?;

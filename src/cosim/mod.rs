@@ -85,6 +85,10 @@ pub struct EpochRecord {
     pub pocket_clearance_mean_m: f64,
     pub pocket_clearance_max_m: f64,
     pub land_clearance_m: f64,
+    /// The diametral land clearance at speed the epoch's fast loop ran with (the cage grown at
+    /// its running speed), m; the first epoch's is the one `check` and `dynamics` report.
+    #[serde(default)]
+    pub operating_land_clearance_m: f64,
     pub wear_rates_m3_s: WearRates,
     pub wear_converged: bool,
     /// Deepest wear on any pocket and on the land so far (end of the step), m.
@@ -161,6 +165,10 @@ pub struct Progress {
     pub outer_race_worn_volume_m3: f64,
     /// The last epoch's end state and the segment it ran at.
     pub last_state: Option<(usize, State)>,
+    /// The cage's mean speed in the last epoch, rad/s: the next epoch at the same operating
+    /// point grows the cage at it.
+    #[serde(default)]
+    pub cage_speed_rad_s: Option<f64>,
     pub records: Vec<EpochRecord>,
     pub life: Option<Life>,
     pub instability_onset: Option<Onset>,
@@ -245,6 +253,7 @@ impl Progress {
             inner_race_worn_volume_m3: 0.0,
             outer_race_worn_volume_m3: 0.0,
             last_state: None,
+            cage_speed_rad_s: None,
             records: Vec::new(),
             life: None,
             instability_onset: None,
@@ -323,6 +332,8 @@ pub fn run(
 
 /// What an epoch's fast loop leaves for the slow step.
 struct FastLoop {
+    /// The operating (at speed) diametral land clearance it ran with, m.
+    land_clearance: f64,
     report: crate::dynamics::RunReport,
     end: State,
     rates: WearRates,
@@ -343,10 +354,13 @@ fn fast_loop(
     observer: &mut dyn Observer,
 ) -> Result<FastLoop, CosimError> {
     let op = operating_point(model, segment);
-    let setup = Setup::with_surfaces(model, &op, &progress.surfaces)
+    // The cage grows at the speed it ran at in the last epoch when the motion continues.
+    let continues = matches!(&progress.last_state, Some((s, _)) if *s == progress.segment);
+    let cage_speed = progress.cage_speed_rad_s.filter(|_| continues);
+    let setup = Setup::with_surfaces(model, &op, &progress.surfaces, cage_speed)
         .map_err(|source| CosimError::Dynamics { epoch, source })?;
     let mut start = match &progress.last_state {
-        Some((s, state)) if *s == progress.segment => state.clone(),
+        Some((_, state)) if continues => state.clone(),
         _ => setup.start.clone(),
     };
     start.time = 0.0;
@@ -358,6 +372,7 @@ fn fast_loop(
         .outcome
         .map_err(|source| CosimError::Dynamics { epoch, source })?;
     Ok(FastLoop {
+        land_clearance: setup.land_clearance,
         report,
         end,
         rates: observed.wear.rates(),
@@ -497,6 +512,7 @@ fn remove(
     progress.segment_hours += dt / HOUR;
     progress.surfaces = worn;
     progress.last_state = Some((progress.segment, fast.end.clone()));
+    progress.cage_speed_rad_s = Some(fast.stability.speed_mean_rad_s);
     if progress.segment_hours >= segment.duration_h * (1.0 - 1e-9) {
         progress.segment += 1;
         progress.segment_hours = 0.0;
@@ -524,6 +540,7 @@ fn epoch_record(
         pocket_clearance_mean_m: clearances.pocket_mean,
         pocket_clearance_max_m: clearances.pocket_max,
         land_clearance_m: clearances.land,
+        operating_land_clearance_m: fast.land_clearance,
         wear_rates_m3_s: fast.rates.clone(),
         wear_converged: fast.converged,
         max_pocket_depth_m: progress

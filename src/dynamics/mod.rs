@@ -99,14 +99,17 @@ pub struct Setup {
 impl Setup {
     /// The fast loop of `model` at `op`, with the cage as made.
     pub fn new(model: &Model, op: &OperatingPoint) -> Result<Self, DynamicsError> {
-        Self::with_surfaces(model, op, &CageSurfaces::as_made(model)?)
+        Self::with_surfaces(model, op, &CageSurfaces::as_made(model)?, None)
     }
 
-    /// The fast loop with the cage's pocket and guide surfaces `rest` (as made or worn).
+    /// The fast loop with the cage's pocket and guide surfaces `rest` (as made or worn), the
+    /// cage grown to `cage_speed` (rad/s): the speed it ran at in the epoch before, or, for
+    /// `None`, the speed it starts with, the quasi-static balls' mean orbital speed.
     pub fn with_surfaces(
         model: &Model,
         op: &OperatingPoint,
         rest: &RestSurfaces,
+        cage_speed: Option<f64>,
     ) -> Result<Self, DynamicsError> {
         if op.shaft_speed == 0.0 {
             return Err(DynamicsError::NoShaftSpeed { speed_rpm: 0.0 });
@@ -115,16 +118,13 @@ impl Setup {
         let geometry = OperatingGeometry::new(model, op, options)?;
         let solution = quasi_static::solve(model, op)?;
         let start = State::from_quasi_static(&solution);
-        // The cage grows at the speed it starts with: the balls' mean orbital speed.
-        let cage_speed = start.cage.angular_velocity.x;
+        // One cage speed for the surfaces, the growth and the land clearance (`check` prints
+        // them at the starting speed).
+        let cage_speed = cage_speed.unwrap_or(solution.mean_orbital_speed());
         let surfaces = CageSurfaces::from_rest(model, rest, cage_speed, options)?;
         let params = Params::new(model, op, &geometry, &surfaces)?;
-        // Its growth and land clearance at that speed, as `check` prints them.
-        let cage = crate::operating::cage_at_speed(
-            model,
-            &solution.operating_geometry,
-            solution.mean_orbital_speed(),
-        )?;
+        let cage =
+            crate::operating::cage_at_speed(model, &solution.operating_geometry, cage_speed)?;
         Ok(Self {
             params,
             operating_geometry: geometry,

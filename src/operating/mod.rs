@@ -10,10 +10,16 @@
 //! grooves make this the largest modelling choice here: with the reference bearing's inner ring
 //! the equivalent outer radius is about 1 mm below the land.
 //!
-//! **Cage.** Radial pockets cut the cage's wall through, so the hoop load is carried by the two
-//! side rails (the cage width less the pocket diameter), while the whole cage mass loads them.
-//! The cage grows as an annulus of its own radii whose density is the cage material's times the
-//! ratio of cage mass to rail mass; with no pockets this is the plain rotating annulus.
+//! **Cage**, two models (`operating_geometry.cage_growth_model`), both the rotating plane-stress
+//! annulus of the cage's radii `a..b` (Timoshenko & Goodier §32) with an effective density:
+//! - `annulus`: the cage material's density, pockets ignored: a uniform ring, the cage model of
+//!   ADORE and of the reference study (whose operating land clearance, 0.375 mm, it reproduces);
+//! - `side_rails`: radial pockets cut the wall through, so the hoop load is carried by the two
+//!   side rails (the cage width less the pocket diameter), while the whole cage mass loads
+//!   them: the density raised by the ratio of cage volume to rail volume. It neglects the webs
+//!   between the pockets, which carry hoop load over their share of the circumference (about
+//!   30 % at the pitch circle for the reference cage), so it bounds the growth from above, as
+//!   the annulus bounds it from below.
 //!
 //! Linear elasticity throughout, so the centrifugal and fit solutions superpose
 //! (Timoshenko & Goodier, Theory of Elasticity, 3rd ed., §32; Shigley, Mechanical Engineering
@@ -22,7 +28,7 @@
 pub mod elastic;
 
 use crate::model::{Model, OperatingPoint, geometry};
-use crate::scenario::OperatingGeometryOptions;
+use crate::scenario::{CageGrowthModel, OperatingGeometryOptions};
 use elastic::{ElasticError, ThickCylinder};
 
 /// Radial displacements at speed (m, positive outward) and what they do to the clearances.
@@ -231,7 +237,7 @@ pub struct CageGrowth {
 }
 
 /// Centrifugal growth of the cage turning at `omega` (rad/s); see the module docs for the
-/// side-rail model.
+/// growth models.
 pub fn cage_growth(
     model: &Model,
     omega: f64,
@@ -248,8 +254,7 @@ pub fn cage_growth(
 }
 
 /// Radial displacement of the cage at radius `r` (between its bore and rim), turning at
-/// `omega`: the rotating annulus with the density raised by the ratio of cage mass to side-rail
-/// mass (module docs), m.
+/// `omega`: the rotating annulus with the growth model's effective density (module docs), m.
 pub fn cage_radial_displacement(
     model: &Model,
     omega: f64,
@@ -261,14 +266,19 @@ pub fn cage_radial_displacement(
     }
     let c = &model.cage;
     let (a, b) = (0.5 * c.inside_diameter, 0.5 * c.outside_diameter);
-    let rail_volume = std::f64::consts::PI
-        * (b * b - a * a)
-        * (c.width - c.pocket_diameter(model.balls.diameter));
-    let load_ratio = model.cage.volume(
-        model.balls.count,
-        model.balls.diameter,
-        model.grooves.pitch_diameter,
-    ) / rail_volume;
+    let load_ratio = match options.cage_growth_model {
+        CageGrowthModel::Annulus => 1.0,
+        CageGrowthModel::SideRails => {
+            let rail_volume = std::f64::consts::PI
+                * (b * b - a * a)
+                * (c.width - c.pocket_diameter(model.balls.diameter));
+            model.cage.volume(
+                model.balls.count,
+                model.balls.diameter,
+                model.grooves.pitch_diameter,
+            ) / rail_volume
+        }
+    };
     let m = &c.material;
     elastic::rotating_annulus_radial_displacement(
         m.density_kg_m3 * load_ratio,

@@ -325,6 +325,9 @@ pub struct OperatingGeometryOptions {
     pub ring_growth: bool,
     /// Centrifugal growth of the cage at its speed.
     pub cage_growth: bool,
+    /// How the cage's section carries its centrifugal hoop load
+    /// ([`crate::operating`] derives both).
+    pub cage_growth_model: CageGrowthModel,
     /// Interference fits on the shaft and in the housing (and their loosening at speed).
     pub fits: bool,
 }
@@ -334,9 +337,22 @@ impl Default for OperatingGeometryOptions {
         Self {
             ring_growth: true,
             cage_growth: true,
+            cage_growth_model: CageGrowthModel::SideRails,
             fits: true,
         }
     }
+}
+
+/// The cage's centrifugal growth model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CageGrowthModel {
+    /// The rotating annulus of the cage's own section, pockets ignored (a uniform ring, as
+    /// ADORE models the cage).
+    Annulus,
+    /// The pockets cut the wall through: the two side rails carry the hoop load of the whole
+    /// cage's mass (about twice the annulus's growth for the reference cage).
+    SideRails,
 }
 
 /// Which race the ball's spin axis is locked to in the quasi-static model.
