@@ -10,6 +10,7 @@ use cagewear::interfaces::ball_pocket::{self, PocketSettings};
 use cagewear::interfaces::motion::{BallMotion, Pose};
 use cagewear::observed::summary::SummarySink;
 use cagewear::stability::StabilitySink;
+use cagewear::stability::regime::Thresholds;
 use common::model;
 use nalgebra::{Matrix3, Vector3};
 use std::path::Path;
@@ -172,8 +173,18 @@ fn reference_runs_500_revolutions_with_the_free_cage() {
         samples_per_revolution: 12,
     };
     let mut stats = SummarySink::new(12, 50.0 * period);
-    let mut stability =
-        StabilitySink::new(12, 50.0 * period, period, 0.25, 0.5 * setup.land_clearance);
+    let thresholds = Thresholds {
+        spread_limit: 0.25,
+        collision_growth_limit: 3.0,
+    };
+    let mut stability = StabilitySink::new(
+        12,
+        50.0 * period,
+        period,
+        thresholds,
+        0.5 * setup.land_clearance,
+        m.operating.shaft_speed,
+    );
     let mut sinks = Fanout {
         sinks: vec![&mut stats, &mut stability],
     };

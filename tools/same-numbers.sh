@@ -64,14 +64,17 @@ run_args=()
 if [ "$quick" = 1 ]; then
     run_args=(--set cosim.max_epochs=3)
 fi
+# Each binary runs its own tree's reference scenario.
 for which in base new; do
     bin="$work/$which-cagewear"
+    scenario="$root/scenarios/reference.toml"
+    [ "$which" = base ] && scenario="$tree/scenarios/reference.toml"
     rm -rf "$work/$which-out"
     mkdir -p "$work/$which-out"
-    echo "same-numbers: $which: dynamics and run on scenarios/reference.toml"
-    "$bin" dynamics scenarios/reference.toml --out "$work/$which-out/dynamics" --quiet \
+    echo "same-numbers: $which: dynamics and run on its scenarios/reference.toml"
+    "$bin" dynamics "$scenario" --out "$work/$which-out/dynamics" --quiet \
         --set output.mcap=false --set output.rerun=false --set output.plots=false >/dev/null
-    "$bin" run scenarios/reference.toml --out "$work/$which-out/run" --quiet "${run_args[@]}" \
+    "$bin" run "$scenario" --out "$work/$which-out/run" --quiet "${run_args[@]}" \
         --set output.mcap=false --set output.rerun=false --set output.plots=false >/dev/null
 done
 

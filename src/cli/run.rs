@@ -46,8 +46,8 @@ pub fn run(loaded: &LoadedScenario, out: &Path, resume: bool, quiet: bool) -> Re
         }
     }
     bars.println(&format!(
-        "{:>5} {:>10} {:>10} {:>12} {:>12} {:>10} {:>8} {:>7}",
-        "epoch", "hours", "revs", "pocket c mm", "land c mm", "depth um", "stable", "wall s"
+        "{:>5} {:>10} {:>10} {:>12} {:>12} {:>10} {:>18} {:>7}",
+        "epoch", "hours", "revs", "pocket c mm", "land c mm", "depth um", "cage regime", "wall s"
     ));
     let mut observer = RunObserver {
         model: &model,
@@ -149,14 +149,16 @@ impl cagewear::cosim::Observer for RunObserver<'_> {
             .map_err(|e| e.to_string())?;
         let depth_um = 1e6 * r.max_pocket_depth_m.max(r.max_land_depth_m);
         self.bars.println(&format!(
-            "{:>5} {:>10.4} {:>10.0} {:>12.4} {:>12.4} {:>10.2} {:>8} {:>7.1}",
+            "{:>5} {:>10.4} {:>10.0} {:>12.4} {:>12.4} {:>10.2} {:>18} {:>7.1}",
             r.epoch,
             r.end_hours,
             r.shaft_revolutions,
             r.pocket_clearance_max_m * 1e3,
             r.land_clearance_m * 1e3,
             depth_um,
-            r.stability.stable,
+            r.stability
+                .regime
+                .map_or(String::new(), |regime| regime.to_string()),
             r.wall_time_s
         ));
         self.bars.epoch_done(format!(

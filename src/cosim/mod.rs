@@ -108,6 +108,12 @@ pub struct EpochRecord {
 #[derive(Debug, Clone, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct StabilityRecord {
     pub stable: bool,
+    /// The cage's regime ([`crate::stability::regime`]); absent in records from before it.
+    #[serde(default)]
+    pub regime: Option<crate::stability::regime::Regime>,
+    /// Why: the deciding numbers and thresholds.
+    #[serde(default)]
+    pub criterion: String,
     pub whirl_ratio: f64,
     pub orbit_radius_mean_m: f64,
     pub orbit_radius_std_m: f64,
@@ -121,6 +127,8 @@ impl From<&Stability> for StabilityRecord {
     fn from(s: &Stability) -> Self {
         Self {
             stable: s.stable,
+            regime: Some(s.regime),
+            criterion: s.criterion.clone(),
             whirl_ratio: s.whirl_ratio,
             orbit_radius_mean_m: s.orbit_radius_mean_m,
             orbit_radius_std_m: s.orbit_radius_std_m,
@@ -583,7 +591,15 @@ fn detect_onset(model: &Model, progress: &mut Progress, record: &EpochRecord) {
     let factor = model.cosim.instability.collision_force_growth_factor;
     let was_stable = progress.records.iter().any(|r| r.stability.stable);
     let reason = if was_stable && !record.stability.stable {
-        Some("the cage's verdict turned from stable to unstable".to_string())
+        let from = progress
+            .records
+            .last()
+            .and_then(|r| r.stability.regime)
+            .map_or("stable".to_string(), |r| r.to_string());
+        Some(format!(
+            "the cage's regime turned from {from} to erratic ({})",
+            record.stability.criterion
+        ))
     } else if first.stability.pocket_force_mean_n > 0.0
         && record.stability.pocket_force_mean_n > factor * first.stability.pocket_force_mean_n
     {

@@ -10,6 +10,7 @@ use crate::dynamics::observe::{Fanout, Sink};
 use crate::dynamics::{DynamicsError, RunLength, RunReport, Setup, State, run};
 use crate::model::Model;
 use crate::stability::StabilitySink;
+use crate::stability::regime::Thresholds;
 use crate::wear::map::WearMapSink;
 use crate::wear::rates::WearRatesSink;
 use summary::SummarySink;
@@ -61,14 +62,25 @@ pub fn run_observed(
     let t0 = start.time;
     let transient_end = t0 + run_settings.transient_revolutions * period;
     let z = model.balls.count;
-    let spread_limit = model.cosim.instability.orbit_radius_spread_limit;
+    let instability = &model.cosim.instability;
+    let op = &setup.params.operating;
+    // The radial load's speed: the shaft's when it turns with it.
+    let load_speed = if op.radial_load_rotates_with_shaft && op.radial_load != 0.0 {
+        op.shaft_speed
+    } else {
+        0.0
+    };
     let mut stats = SummarySink::new(z, transient_end);
     let mut stability = StabilitySink::new(
         z,
         transient_end,
         period,
-        spread_limit,
+        Thresholds {
+            spread_limit: instability.orbit_radius_spread_limit,
+            collision_growth_limit: instability.collision_force_growth_factor,
+        },
         0.5 * setup.land_clearance,
+        load_speed,
     );
     let mut wear = WearRatesSink::new(
         z,

@@ -1,4 +1,4 @@
-//! Cage stability metrics over a run (after the start-up transient), and the verdict.
+//! Cage stability metrics over a run (after the start-up transient), its regime and the verdict.
 //!
 //! - **Whirl**: the cage centre's path in the bearing's radial plane (y, z). Its angular speed
 //!   about the bearing axis, averaged as `sum (y v_z - z v_y) / sum r^2` (the r^2-weighted mean,
@@ -11,28 +11,30 @@
 //!   count); count per revolution, peak force and mean force while in contact.
 //! - **Land contact fraction**: the share of time the land carries load.
 //!
-//! **Verdict** (the criterion the scenario's `[cosim.instability]` thresholds feed): the cage is
-//! stable when its orbit is steady, the orbit radius wandering by `std(r)` less than
-//! `orbit_radius_spread_limit` times the radial land clearance, and, when it orbits at all
-//! (mean radius above a tenth of that clearance), its whirl keeps step: the sample spread of
-//! the whirl speed about its mean, `std(w)/|mean w|`, below the same limit (a whirl that
-//! reverses has a spread as large as its mean). An erratic cage fails one or
-//! both: its orbit radius jumps across the clearance between collisions and its whirl reverses
-//! (Gupta, Advanced Dynamics of Rolling Elements, 1984, ch. 6; Kannel & Bupara, "A simplified
-//! model of cage motion", 1978, for the steady-whirl picture). A cage floating centred, off its
-//! land, is stable by this test however its tiny orbit wanders.
+//! - **Collision growth**: the largest pocket force of each shaft revolution, the mean of the
+//!   run's last third over its first third.
+//!
+//! **Regime and verdict**: the metrics name the cage's regime ([`regime`]: centred, parked,
+//! ball-set whirl, load-locked whirl, erratic) with the numbers that decided it; every regime
+//! but `erratic` is stable (a parked cage is not unstable). The thresholds are the scenario's
+//! `[cosim.instability]`.
 
 use crate::dynamics::observe::{Sample, Sink, StepEvent};
+pub mod regime;
+
 use crate::statistics::Running;
+use regime::{Evidence, Regime, Thresholds};
 use serde::Serialize;
 
 #[derive(Debug, Clone)]
 pub struct StabilitySink {
     transient_end: f64,
     revolution_time: f64,
-    spread_limit: f64,
+    thresholds: Thresholds,
     /// Half the operating diametral land clearance, m.
     radial_clearance: f64,
+    /// The rotating load's speed, rad/s (0 for a fixed load).
+    load_speed: f64,
     cage_speed: Running,
     orbit_radius: Running,
     whirl_numerator: f64,
@@ -48,6 +50,8 @@ pub struct StabilitySink {
     land_time: f64,
     observed_time: f64,
     land_force: Running,
+    /// The largest pocket force of each shaft revolution after the transient, N.
+    revolution_peaks: Vec<f64>,
 }
 
 /// The cage's motion and contacts after the transient, and the verdict (flattened into the
@@ -78,28 +82,34 @@ pub struct Stability {
     /// Mean and standard deviation of the land force, N.
     pub land_force_mean_n: f64,
     pub land_force_std_n: f64,
+    /// Every regime but `erratic` is stable.
     pub stable: bool,
-    /// Why the verdict is what it is.
+    /// The regime ([`regime`]) and the numbers that decided it.
+    pub regime: Regime,
+    pub regime_evidence: Evidence,
+    /// Why the regime is what it is, with the deciding numbers and thresholds.
     #[serde(rename = "stability_criterion")]
     pub criterion: String,
 }
 
 impl StabilitySink {
     /// `transient_end` (s) starts the statistics; `revolution_time` (s) is one shaft turn;
-    /// `spread_limit` the verdict's threshold; `radial_clearance` (m) half the operating
-    /// diametral land clearance.
+    /// `thresholds` the regime's; `radial_clearance` (m) half the operating diametral land
+    /// clearance; `load_speed` (rad/s) the rotating load's speed (0 for a fixed load).
     pub fn new(
         pockets: usize,
         transient_end: f64,
         revolution_time: f64,
-        spread_limit: f64,
+        thresholds: Thresholds,
         radial_clearance: f64,
+        load_speed: f64,
     ) -> Self {
         Self {
             transient_end,
             revolution_time,
-            spread_limit,
+            thresholds,
             radial_clearance,
+            load_speed,
             cage_speed: Running::default(),
             orbit_radius: Running::default(),
             whirl_numerator: 0.0,
@@ -114,6 +124,7 @@ impl StabilitySink {
             land_time: 0.0,
             observed_time: 0.0,
             land_force: Running::default(),
+            revolution_peaks: Vec::new(),
         }
     }
 
@@ -135,30 +146,35 @@ impl StabilitySink {
             1.0
         };
         let radius = self.orbit_radius.mean();
-        let spread = self.orbit_radius.std() / self.radial_clearance;
-        let orbiting = radius > 0.1 * self.radial_clearance;
         let whirl_mean = self.whirl_sample.mean();
-        let whirl_spread = if whirl_mean != 0.0 {
-            self.whirl_sample.std() / whirl_mean.abs()
+        let land_contact_fraction = if self.observed_time > 0.0 {
+            self.land_time / self.observed_time
         } else {
-            f64::INFINITY
+            0.0
         };
-        let stable = spread < self.spread_limit && (!orbiting || whirl_spread < self.spread_limit);
-        let criterion = format!(
-            "orbit radius std / radial land clearance = {spread:.3}{}; limit {}: {}",
-            if orbiting {
-                format!(", whirl spread std(w)/|mean w| = {whirl_spread:.3}")
+        let evidence = Evidence {
+            eccentricity: radius / self.radial_clearance,
+            orbit_spread: self.orbit_radius.std() / self.radial_clearance,
+            land_contact_fraction,
+            whirl_ratio: if speed != 0.0 { whirl / speed } else { 0.0 },
+            whirl_spread: if whirl_mean != 0.0 {
+                self.whirl_sample.std() / whirl_mean.abs()
             } else {
-                " (centred: whirl not judged)".to_string()
+                f64::INFINITY
             },
-            self.spread_limit,
-            if stable { "stable" } else { "unstable" }
-        );
+            load_whirl_ratio: if speed != 0.0 {
+                self.load_speed / speed
+            } else {
+                0.0
+            },
+            collision_growth: regime::growth(&self.revolution_peaks),
+        };
+        let (regime, criterion) = regime::classify(&evidence, &self.thresholds);
         let revolutions = self.observed_time / self.revolution_time;
         Stability {
             speed_mean_rad_s: speed,
             whirl_speed_mean_rad_s: whirl,
-            whirl_ratio: if speed != 0.0 { whirl / speed } else { 0.0 },
+            whirl_ratio: evidence.whirl_ratio,
             orbit_radius_mean_m: radius,
             orbit_radius_std_m: self.orbit_radius.std(),
             orbit_shape: shape,
@@ -170,14 +186,12 @@ impl StabilitySink {
             },
             pocket_force_peak_n: self.peak_pocket_force,
             pocket_force_mean_n: self.pocket_force_in_contact.mean(),
-            land_contact_fraction: if self.observed_time > 0.0 {
-                self.land_time / self.observed_time
-            } else {
-                0.0
-            },
+            land_contact_fraction,
             land_force_mean_n: self.land_force.mean(),
             land_force_std_n: self.land_force.std(),
-            stable,
+            stable: regime.is_stable(),
+            regime,
+            regime_evidence: evidence,
             criterion,
         }
     }
@@ -224,12 +238,140 @@ impl Sink for StabilitySink {
             if touching {
                 self.peak_pocket_force = self.peak_pocket_force.max(load);
                 self.pocket_force_in_contact.push(load);
+                let revolution =
+                    ((event.time - self.transient_end) / self.revolution_time) as usize;
+                if self.revolution_peaks.len() <= revolution {
+                    self.revolution_peaks.resize(revolution + 1, 0.0);
+                }
+                self.revolution_peaks[revolution] = self.revolution_peaks[revolution].max(load);
             }
             *flag = touching;
         }
         self.observed_time += event.step;
         if event.land_load > 0.0 {
             self.land_time += event.step;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dynamics::state::Wear;
+    use crate::interfaces::ball_pocket::PocketOutput;
+
+    const CAGE_SPEED: f64 = 2900.0;
+    const SHAFT_SPEED: f64 = 6650.0;
+    const CLEARANCE: f64 = 190e-6;
+
+    /// The sink's regime for a cage centre on `path(t) -> (y, z)` (velocity by central
+    /// differences), 200 shaft revolutions sampled 36 times each, the land loaded when the
+    /// centre is within 2 % of the clearance, and pocket impacts of `impact(revolution)` N.
+    fn regime_of(path: impl Fn(f64) -> [f64; 2], impact: impl Fn(usize) -> f64) -> Stability {
+        let period = 2.0 * std::f64::consts::PI / SHAFT_SPEED;
+        let thresholds = Thresholds {
+            spread_limit: 0.25,
+            collision_growth_limit: 3.0,
+        };
+        let mut sink = StabilitySink::new(12, 0.0, period, thresholds, CLEARANCE, SHAFT_SPEED);
+        let dt = period / 36.0;
+        let wear = Wear::zero(12);
+        let mut pockets = vec![PocketOutput::default(); 12];
+        for i in 0..36 * 200 {
+            let t = i as f64 * dt;
+            let [y, z] = path(t);
+            let ([y0, z0], [y1, z1]) = (path(t - 1e-3 * dt), path(t + 1e-3 * dt));
+            let v = [(y1 - y0) / (2e-3 * dt), (z1 - z0) / (2e-3 * dt)];
+            let on_land = y.hypot(z) > 0.98 * CLEARANCE;
+            let sample = Sample {
+                time: t,
+                balls: Vec::new(),
+                inner_ring_position: [0.0; 3],
+                cage_position: [0.0, y, z],
+                cage_orientation: [1.0, 0.0, 0.0, 0.0],
+                cage_velocity: [0.0, v[0], v[1]],
+                cage_angular_velocity: [CAGE_SPEED, 0.0, 0.0],
+                land_load: if on_land { 40.0 } else { 0.0 },
+                land_power: 0.0,
+                land_pressure_slip: 0.0,
+                wear: wear.clone(),
+            };
+            sink.record(&sample);
+            // One pocket struck every other sample.
+            pockets[0].load = if i % 2 == 0 { impact(i / 36) } else { 0.0 };
+            sink.accepted_step(&StepEvent {
+                time: t + dt,
+                step: dt,
+                pockets: &pockets,
+                land_load: sample.land_load,
+                land_faces: &[],
+                wear: &wear,
+            });
+        }
+        sink.stability()
+    }
+
+    fn circle(radius: f64, speed: f64) -> impl Fn(f64) -> [f64; 2] {
+        move |t| [radius * (speed * t).cos(), radius * (speed * t).sin()]
+    }
+
+    /// Constructed trajectories with known regimes: a whirl at the cage speed and at the
+    /// shaft's (the rotating load's) on the land, a parked centre, a centred wander, an orbit
+    /// jumping across the clearance, a steady whirl whose impacts grow fourfold.
+    #[test]
+    fn constructed_trajectories_get_their_regimes() {
+        let steady = |_| 20.0;
+        let on_land = 0.99 * CLEARANCE;
+        let cases: Vec<(
+            &str,
+            Box<dyn Fn(f64) -> [f64; 2]>,
+            Box<dyn Fn(usize) -> f64>,
+            Regime,
+        )> = vec![
+            (
+                "ball-set whirl",
+                Box::new(circle(on_land, CAGE_SPEED)),
+                Box::new(steady),
+                Regime::BallSetWhirl,
+            ),
+            (
+                "load-locked whirl",
+                Box::new(circle(on_land, SHAFT_SPEED)),
+                Box::new(steady),
+                Regime::LoadLockedWhirl,
+            ),
+            (
+                "parked",
+                Box::new(move |t: f64| [on_land + 1e-7 * (3e4 * t).sin(), 1e-7 * (2e4 * t).cos()]),
+                Box::new(steady),
+                Regime::Parked,
+            ),
+            (
+                "centred",
+                Box::new(|t: f64| [10e-6 * (5e3 * t).sin(), 8e-6 * (7e3 * t).cos()]),
+                Box::new(steady),
+                Regime::Centred,
+            ),
+            (
+                "jumping orbit",
+                Box::new(move |t: f64| {
+                    let r = CLEARANCE * (0.55 + 0.44 * (1.3e4 * t).sin().signum());
+                    [r * (CAGE_SPEED * t).cos(), r * (CAGE_SPEED * t).sin()]
+                }),
+                Box::new(steady),
+                Regime::Erratic,
+            ),
+            (
+                "growing impacts",
+                Box::new(circle(on_land, CAGE_SPEED)),
+                Box::new(|rev: usize| 5.0 + 0.5 * rev as f64),
+                Regime::Erratic,
+            ),
+        ];
+        for (name, path, impact, expected) in cases {
+            let s = regime_of(path, impact);
+            assert_eq!(s.regime, expected, "{name}: {}", s.criterion);
+            assert_eq!(s.stable, expected != Regime::Erratic, "{name}");
         }
     }
 }
