@@ -17,7 +17,8 @@
 //! **Regime and verdict**: the metrics name the cage's regime ([`regime`]: centred, parked,
 //! ball-set whirl, load-locked whirl, erratic) with the numbers that decided it; every regime
 //! but `erratic` is stable (a parked cage is not unstable). The thresholds are the scenario's
-//! `[cosim.instability]`.
+//! `[cosim.instability]`. `cage-regimes.md` beside this file explains the regimes to a
+//! bearing engineer and compares the reference with the study.
 
 use crate::dynamics::observe::{Sample, Sink, StepEvent};
 pub mod regime;
