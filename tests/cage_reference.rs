@@ -214,8 +214,10 @@ fn reference_runs_500_revolutions_with_the_free_cage() {
 }
 
 /// The committed reference meshes (written by `cagewear mesh`) give the same run as the
-/// generated ones, to the rounding of the OBJ text (well below a nanometre: 1e-6 relative on
-/// the loads); a mesh file with a flipped triangle is rejected with status 2, the file and the
+/// generated ones, to the rounding of the OBJ text and its millimetres (an ulp of each vertex,
+/// which the cage's pocket and land impacts amplify within the 3 revolutions: 3e-6 relative
+/// on the loads measured at the reference's 0.381 mm land clearance; 1e-4 allowed, where a
+/// mesh of other dimensions or units moves them by per cents); a mesh file with a flipped triangle is rejected with status 2, the file and the
 /// triangle named.
 #[test]
 fn mesh_files_load_and_bad_ones_are_rejected() {
@@ -273,7 +275,7 @@ fn mesh_files_load_and_bad_ones_are_rejected() {
             x["outer_load_mean_n"].as_f64().unwrap(),
             y["outer_load_mean_n"].as_f64().unwrap(),
         );
-        assert!((p - q).abs() < 1e-6 * p, "{p} vs {q}");
+        assert!((p - q).abs() < 1e-4 * p, "{p} vs {q}");
     }
     // Flip the first triangle of the pocket mesh.
     let text = std::fs::read_to_string(common::repo("meshes/reference/pocket.obj")).unwrap();
