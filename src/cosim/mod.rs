@@ -85,8 +85,10 @@ pub struct EpochRecord {
     pub pocket_clearance_mean_m: f64,
     pub pocket_clearance_max_m: f64,
     pub land_clearance_m: f64,
-    /// The diametral land clearance at speed the epoch's fast loop ran with (the cage grown at
-    /// its running speed), m; the first epoch's is the one `check` and `dynamics` report.
+    /// The diametral land clearance at speed, m: the cage as made, grown at its running speed,
+    /// plus what wear has opened at rest since the first epoch; the first epoch's is the one
+    /// `check` and `dynamics` report. (The fast loop's contacts see the worn meshes
+    /// themselves; its stability metrics are still scaled by the as-made clearance at speed.)
     #[serde(default)]
     pub operating_land_clearance_m: f64,
     pub wear_rates_m3_s: WearRates,
@@ -537,6 +539,11 @@ fn epoch_record(
     fast: &FastLoop,
     clearances: &Clearances,
 ) -> EpochRecord {
+    // What wear has opened the land clearance by at rest since the first epoch.
+    let as_made_land = progress
+        .records
+        .first()
+        .map_or(clearances.land, |r| r.land_clearance_m);
     EpochRecord {
         epoch: 0,
         segment: String::new(),
@@ -548,7 +555,7 @@ fn epoch_record(
         pocket_clearance_mean_m: clearances.pocket_mean,
         pocket_clearance_max_m: clearances.pocket_max,
         land_clearance_m: clearances.land,
-        operating_land_clearance_m: fast.land_clearance,
+        operating_land_clearance_m: fast.land_clearance + (clearances.land - as_made_land),
         wear_rates_m3_s: fast.rates.clone(),
         wear_converged: fast.converged,
         max_pocket_depth_m: progress
