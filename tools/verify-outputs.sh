@@ -11,20 +11,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-# The reader versions this check was written against: rerun-sdk must match the `rerun` crate.
-RERUN_VERSION=0.36.3
-MCAP_VERSION=1.6.0
-VENV="${CAGEWEAR_VERIFY_VENV:-$HOME/.cache/cagewear/verify-venv}"
-stamp="$VENV/.cagewear-rerun-$RERUN_VERSION-mcap-$MCAP_VERSION"
-if [ ! -f "$stamp" ]; then
-    echo "verify-outputs: installing rerun-sdk==$RERUN_VERSION and mcap==$MCAP_VERSION into $VENV"
-    rm -rf "$VENV"
-    python3 -m venv "$VENV"
-    "$VENV/bin/pip" install --quiet --disable-pip-version-check \
-        "rerun-sdk==$RERUN_VERSION" "mcap==$MCAP_VERSION"
-    "$VENV/bin/rerun" analytics disable >/dev/null 2>&1 || true
-    touch "$stamp"
-fi
+source tools/verify-venv.sh
 
 OUT="${1:-$(mktemp -d -t cagewear-verify-XXXXXX)}"
 mkdir -p "$OUT"
