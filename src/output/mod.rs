@@ -4,7 +4,8 @@
 //! imports it.
 //!
 //! - [`frames`]: the per-sample messages (one type per channel) the writers share;
-//! - [`mcap`]: `run.mcap`; [`rerun`]: `run.rrd`; [`plots`]: the PNG plots;
+//! - [`mcap`]: `run.mcap`; [`rerun`]: `run.rrd` (its default layout in [`rerun_blueprint`]);
+//!   [`plots`]: the PNG plots;
 //! - [`recorder`]: the one sink that feeds all three; [`progress`]: the progress bars.
 
 pub mod frames;
@@ -13,3 +14,4 @@ pub mod plots;
 pub mod progress;
 pub mod recorder;
 pub mod rerun;
+pub mod rerun_blueprint;

@@ -5,7 +5,7 @@
 use super::frames::{Frame, FrameMaker};
 use super::mcap::McapFile;
 use super::plots;
-use super::rerun::{EpochScalar, RerunFile};
+use super::rerun::{EpochDone, RerunFile};
 use crate::cosim::{EpochRecord, Progress};
 use crate::dynamics::observe::{Sample, Sink};
 use crate::geometry::at_speed::RestSurfaces;
@@ -85,6 +85,7 @@ impl Recorder {
     ) -> Result<Self, RecordError> {
         let o = &model.output;
         let name = &model.name;
+        let fresh = matches!(start, Start::New);
         let time_offset = match start {
             Start::New => 0.0,
             Start::Resumed(p) => p.records.iter().map(|r| r.simulated_time_s).sum(),
@@ -111,7 +112,13 @@ impl Recorder {
                 written.push(aside);
             }
             written.push(path.clone());
-            Some(RerunFile::create(&path, model, surfaces, recording_id)?)
+            Some(RerunFile::create(
+                &path,
+                model,
+                surfaces,
+                recording_id,
+                fresh,
+            )?)
         } else {
             None
         };
@@ -166,7 +173,7 @@ impl Recorder {
 
     /// An epoch of the outer loop is done (`progress` holds its record last): its record on
     /// `/epoch`, its worn surfaces and figures on the wear-time timeline.
-    pub fn epoch_done(&mut self, model: &Model, progress: &Progress) -> Result<(), RecordError> {
+    pub fn epoch_done(&mut self, _model: &Model, progress: &Progress) -> Result<(), RecordError> {
         self.check()?;
         let Some(r) = progress.records.last() else {
             return Ok(());
@@ -175,16 +182,15 @@ impl Recorder {
             m.write("/epoch", self.time_offset, r)?;
             m.flush()?;
         }
-        if let Some(rr) = &self.rerun {
-            rr.epoch(
-                model,
-                r.epoch,
-                progress.hours,
-                &progress.surfaces,
-                &progress.pocket_depths,
-                &progress.land_depths,
-                &epoch_scalars(r),
-            )?;
+        if let Some(rr) = &mut self.rerun {
+            rr.epoch(&EpochDone {
+                record: r,
+                sim_start: self.time_offset - r.simulated_time_s,
+                sim_end: self.time_offset,
+                surfaces: &progress.surfaces,
+                pocket_depths: &progress.pocket_depths,
+                land_depths: &progress.land_depths,
+            })?;
         }
         Ok(())
     }
@@ -215,7 +221,7 @@ impl Recorder {
     }
 
     fn send_pending(&mut self) -> Result<(), RecordError> {
-        if let Some(r) = &self.rerun {
+        if let Some(r) = &mut self.rerun {
             r.frames(&self.pending)?;
         }
         self.pending.clear();
@@ -268,41 +274,4 @@ impl Sink for Recorder {
             self.failed = Some(e);
         }
     }
-}
-
-/// An epoch's figures for the wear-time plots of the Rerun file.
-fn epoch_scalars(r: &EpochRecord) -> Vec<EpochScalar<'static>> {
-    let mm3_h = 1e9 * 3600.0;
-    let s = &r.stability;
-    vec![
-        (
-            "clearance_mm",
-            "pocket_largest",
-            r.pocket_clearance_max_m * 1e3,
-        ),
-        (
-            "clearance_mm",
-            "pocket_mean",
-            r.pocket_clearance_mean_m * 1e3,
-        ),
-        ("clearance_mm", "land", r.land_clearance_m * 1e3),
-        (
-            "wear_rate_mm3_h",
-            "pockets",
-            r.wear_rates_m3_s.cage_pockets.iter().sum::<f64>() * mm3_h,
-        ),
-        (
-            "wear_rate_mm3_h",
-            "land",
-            r.wear_rates_m3_s.cage_land * mm3_h,
-        ),
-        ("stability", "whirl_ratio", s.whirl_ratio),
-        (
-            "stability",
-            "orbit_spread",
-            s.orbit_radius_std_m / s.orbit_radius_mean_m,
-        ),
-        ("stability", "pocket_force_mean_n", s.pocket_force_mean_n),
-        ("stability", "stable", if s.stable { 1.0 } else { 0.0 }),
-    ]
 }
