@@ -637,7 +637,7 @@ impl RerunFile {
         self.log(
             "/epochs/log",
             &rerun::TextLog::new(format!(
-                "epoch {} starts at {:.4} h of wear ({}): pocket clearance {:.4} mm (largest), land clearance {:.4} mm; its fast loop: {:.0} shaft revolutions, {}",
+                "epoch {} starts at {:.4} h of wear ({}): pocket clearance {:.4} mm (largest), land clearance {:.4} mm; its fast loop: {:.0} shaft revolutions, {}{}",
                 r.epoch,
                 r.start_hours,
                 r.segment,
@@ -645,6 +645,9 @@ impl RerunFile {
                 r.land_clearance_m * 1e3,
                 r.shaft_revolutions,
                 if r.stability.stable { "stable" } else { "unstable" },
+                r.stability
+                    .regime
+                    .map_or(String::new(), |g| format!(", regime {g}")),
             )),
         )?;
         for (plot, series, value) in epoch_scalars(r).into_iter().filter(|s| !at_end(s.0)) {
@@ -928,7 +931,7 @@ fn layout(model: &Model) -> (Layout, LegendPlace) {
             label_offset: 0.22 * r_cage,
             spacing,
             half_size: (0.3 * spacing) as f32,
-            point_radius: (0.02 * model.balls.diameter) as f32,
+            point_radius: (0.028 * model.balls.diameter) as f32,
         },
     )
 }
