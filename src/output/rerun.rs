@@ -374,7 +374,7 @@ impl RerunFile {
         )?;
         self.log_static(
             "/bearing/cage/legend/depths",
-            &rerun::Points3D::new(rungs().map(|k| at(k, l.label_offset)))
+            &rerun::Points3D::new(rungs().map(|k| at(k + 0.35, l.label_offset)))
                 .with_radii([0.0_f32])
                 .with_labels(
                     fractions
