@@ -8,6 +8,7 @@
 pub mod equations;
 pub mod integrator;
 pub mod observe;
+pub mod perturbation;
 pub mod state;
 
 use crate::geometry::at_speed::{CageSurfaces, RestSurfaces};
@@ -117,7 +118,13 @@ impl Setup {
         let options = &model.operating_geometry;
         let geometry = OperatingGeometry::new(model, op, options)?;
         let solution = quasi_static::solve(model, op)?;
-        let start = State::from_quasi_static(&solution);
+        let mut start = State::from_quasi_static(&solution);
+        // A replicate's seeded perturbation of the balls' start (none by default).
+        perturbation::displace_balls(
+            &mut start,
+            model.run.ball_start_perturbation_nm * 1e-9,
+            model.run.ball_start_perturbation_seed,
+        );
         // One cage speed for the surfaces, the growth and the land clearance (`check` prints
         // them at the starting speed).
         let cage_speed = cage_speed.unwrap_or(solution.mean_orbital_speed());

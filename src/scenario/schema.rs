@@ -448,6 +448,15 @@ pub struct Run {
     /// Settled: relative change of the time-averaged rate over the trailing window below this.
     pub wear_convergence_tolerance: f64,
     pub wear_convergence_window_revolutions: f64,
+    /// Replicates of a sweep: each ball's start position (the quasi-static equilibrium) is
+    /// moved by this distance, nm, in a direction drawn uniformly on the unit sphere from a
+    /// ChaCha8 stream seeded with `ball_start_perturbation_seed`
+    /// ([`crate::dynamics::perturbation`]). A few nanometres decorrelate the cage's chaotic
+    /// impacts and change no mean load measurably; 0 (the default) starts from the
+    /// equilibrium as solved.
+    pub ball_start_perturbation_nm: f64,
+    /// The seed of that perturbation (a sweep derives one per case and replicate).
+    pub ball_start_perturbation_seed: u64,
 }
 
 impl Default for Run {
@@ -459,6 +468,8 @@ impl Default for Run {
             max_revolutions: 2000.0,
             wear_convergence_tolerance: 0.02,
             wear_convergence_window_revolutions: 50.0,
+            ball_start_perturbation_nm: 0.0,
+            ball_start_perturbation_seed: 0,
         }
     }
 }

@@ -659,6 +659,12 @@ fn check_numerics(c: &mut Checker<'_>, s: &Scenario) {
         "run.wear_convergence_window_revolutions",
         r.wear_convergence_window_revolutions,
     );
+    c.require(
+        (0.0..=1000.0).contains(&r.ball_start_perturbation_nm),
+        "run.ball_start_perturbation_nm",
+        r.ball_start_perturbation_nm,
+        "a distance from 0 to 1000 nm (a perturbation of the start, far below the contacts' micrometre deflections)",
+    );
     c.count_range(
         "output.samples_per_revolution",
         s.output.samples_per_revolution,
