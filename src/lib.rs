@@ -18,6 +18,9 @@
 //!     |   cosim: epochs over the duty cycle: fast loop -> slow step -> removal -> verdicts
 //!     v                                         v
 //!   cli (one file a command)  <------  output: run.mcap, run.rrd, plots (writers only)
+//!     ^
+//!   sweep: cases x replicates of a sweep file, each a scenario with overrides, run by the
+//!          commands' code in parallel or by shard -> results tables, intervals, heat maps
 //! ```
 //!
 //! ### Layers
@@ -41,6 +44,7 @@
 //! | a run | [`observed`] | a fast-loop run with every standard observer (`run_observed`), the summary statistics, the typed `summary.json` of `dynamics` |
 //! | slow loop | [`cosim`] | wear epochs over the duty cycle, material removal, clearances, life, instability onset, checkpoints |
 //! | writers | [`output`] | `run.mcap`, `run.rrd`, PNG plots, progress bars: they only read the records |
+//! | sweeps | [`sweep`] | the sweep file, cases and replicate seeds, the records of a sweep's folder, the results tables and intervals, the sweep's plots (through `output`'s writers) |
 //!
 //! ### The order of a step
 //!
@@ -104,4 +108,5 @@ pub mod quasi_static;
 pub mod scenario;
 pub mod stability;
 pub mod statistics;
+pub mod sweep;
 pub mod wear;

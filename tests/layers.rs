@@ -21,6 +21,7 @@ const LAYERS: &[&[&str]] = &[
     &["observed"],
     &["cosim"],
     &["output"],
+    &["sweep"],
 ];
 /// The scenario's validation checks the free contact angle with the model's groove geometry
 /// (`model::geometry`, pure functions of the scenario's numbers).

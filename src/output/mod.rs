@@ -6,7 +6,8 @@
 //! - [`frames`]: the per-sample messages (one type per channel) the writers share;
 //! - [`mcap`]: `run.mcap`; [`rerun`]: `run.rrd` (its default layout in [`rerun_blueprint`]);
 //!   [`plots`]: the PNG plots;
-//! - [`recorder`]: the one sink that feeds all three; [`progress`]: the progress bars.
+//! - [`recorder`]: the one sink that feeds all three; [`progress`]: the progress bars;
+//! - [`sweep_plots`]: a sweep's plots (a metric against an axis, heat maps over two).
 
 pub mod frames;
 pub mod mcap;
@@ -15,3 +16,4 @@ pub mod progress;
 pub mod recorder;
 pub mod rerun;
 pub mod rerun_blueprint;
+pub mod sweep_plots;

@@ -30,7 +30,7 @@ pub fn mean_std(values: impl Iterator<Item = f64> + Clone) -> (f64, f64) {
 
 /// A number to four significant figures, in plain or exponent form as its size suits, without
 /// trailing zeros.
-fn figure(v: f64) -> String {
+pub(crate) fn figure(v: f64) -> String {
     let a = v.abs();
     if !v.is_finite() || v == 0.0 {
         return format!("{v}");
@@ -48,7 +48,7 @@ fn figure(v: f64) -> String {
     }
 }
 
-fn register_font() {
+pub(crate) fn register_font() {
     static ONCE: std::sync::Once = std::sync::Once::new();
     ONCE.call_once(|| {
         // DejaVu Sans is a valid font; a failure here would only lose the labels.
@@ -60,7 +60,7 @@ fn register_font() {
     });
 }
 
-const PALETTE: [RGBColor; 8] = [
+pub(crate) const PALETTE: [RGBColor; 8] = [
     RGBColor(31, 119, 180),
     RGBColor(214, 39, 40),
     RGBColor(44, 160, 44),
