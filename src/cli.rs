@@ -1,9 +1,9 @@
 //! The command line: its arguments, one module a command (`cli/check.rs`, `quasi_static.rs`,
-//! `dynamics.rs`, `mesh.rs`, `run.rs`), and what they share: printing, writing files, failures.
+//! `dynamics.rs`, `mesh.rs`, `run.rs`, `sweep.rs`), and what they share: printing, writing files, failures.
 //! Exit status: 0 done, 2 bad input (scenario or command line), 1 a run that failed
 //! numerically or could not write its output.
 
-use cagewear::scenario::{self, LoadedScenario};
+use cagewear::scenario::LoadedScenario;
 use clap::{Args, Parser, Subcommand};
 use std::path::{Path, PathBuf};
 
@@ -29,6 +29,7 @@ mod dynamics;
 mod mesh;
 mod quasi_static;
 mod run;
+mod sweep;
 
 #[derive(Parser)]
 #[command(
@@ -98,6 +99,27 @@ enum Command {
         #[arg(long)]
         resume: bool,
     },
+    /// Run a sweep: the cases of a sweep file (the product of its axes, each case optionally
+    /// as replicates), in parallel; each case into DIR/cases/NNNN/, then DIR/results.csv,
+    /// DIR/results-by-case.csv (with replicates) and DIR/plots/. Finished cases are skipped
+    /// when the same command is run again.
+    Sweep {
+        /// Sweep file (TOML).
+        sweep: PathBuf,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+        /// Cases run at once, each on one thread (default: the cores).
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Run only the runs whose index modulo N is K (a job array's task, e.g.
+        /// `--shard $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT`); collect with --collect.
+        #[arg(long, value_name = "K/N", conflicts_with = "collect")]
+        shard: Option<cagewear::sweep::Shard>,
+        /// Only build the tables and plots from the case folders (after the shards are done).
+        #[arg(long)]
+        collect: bool,
+    },
 }
 
 pub fn run() -> i32 {
@@ -111,11 +133,27 @@ pub fn run() -> i32 {
             input,
             out,
             revolutions,
-        } => load(&input).and_then(|s| dynamics::dynamics(&s, &out, revolutions, cli.quiet)),
+        } => load(&input).and_then(|s| dynamics::dynamics(&s, &out, revolutions, cli.quiet, true)),
         Command::Mesh { input, out } => load(&input).and_then(|s| mesh::mesh(&s, &out)),
         Command::Run { input, out, resume } => {
-            load(&input).and_then(|s| run::run(&s, &out, resume, cli.quiet))
+            load(&input).and_then(|s| run::run(&s, &out, resume, cli.quiet, true))
         }
+        Command::Sweep {
+            sweep,
+            out,
+            jobs,
+            shard,
+            collect,
+        } => sweep::sweep(
+            &sweep,
+            &out,
+            &sweep::Options {
+                jobs,
+                shard,
+                collect,
+                quiet: cli.quiet,
+            },
+        ),
     };
     match result {
         Ok(()) => 0,
@@ -151,10 +189,7 @@ impl Failure {
 /// Load, override and validate the scenario, and read and validate the cage meshes its model
 /// names (or generates), so that a bad mesh file fails with exit status 2 before any work.
 fn load(input: &ScenarioArgs) -> Result<LoadedScenario, Failure> {
-    let loaded = scenario::load(&input.scenario, &input.set).map_err(Failure::input)?;
-    let model = cagewear::model::Model::from_loaded(&loaded);
-    cagewear::geometry::at_speed::CageSurfaces::as_made(&model).map_err(Failure::input)?;
-    Ok(loaded)
+    cagewear::sweep::load_scenario(&input.scenario, &input.set).map_err(Failure::input)
 }
 
 /// Create the output directory `out` (and its parents).

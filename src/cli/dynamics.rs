@@ -13,27 +13,34 @@ use cagewear::wear::rates::WearRatesSink;
 use std::fmt::Write as _;
 use std::path::Path;
 
+/// The revolutions a run of `loaded` simulates: `revolutions` when given (it must exceed the
+/// transient), else the scenario's `run.revolutions`.
+pub fn revolutions(loaded: &LoadedScenario, revolutions: Option<f64>) -> Result<f64, Failure> {
+    let run = &loaded.scenario.run;
+    match revolutions {
+        Some(n) if n.is_finite() && n > run.transient_revolutions => Ok(n),
+        Some(n) => Err(Failure::input(format!(
+            "--revolutions {n}: must be a finite number above run.transient_revolutions = {}",
+            run.transient_revolutions
+        ))),
+        None => Ok(run.revolutions),
+    }
+}
+
 /// `dynamics`: the fast loop at the scenario's operating point; writes `summary.json` and the
 /// resolved scenario into `out`. On a numerical failure it still writes the summary of what ran
-/// and `failure.json` with the diagnostic and the last good state.
+/// and `failure.json` with the diagnostic and the last good state. `print`: the closing report
+/// on stdout (a sweep's cases run without it).
 pub fn dynamics(
     loaded: &LoadedScenario,
     out: &Path,
     revolutions: Option<f64>,
     quiet: bool,
+    print: bool,
 ) -> Result<(), Failure> {
     let model = Model::from_loaded(loaded);
     let run = &loaded.scenario.run;
-    let revolutions = match revolutions {
-        Some(n) if n.is_finite() && n > run.transient_revolutions => n,
-        Some(n) => {
-            return Err(Failure::input(format!(
-                "--revolutions {n}: must be a finite number above run.transient_revolutions = {}",
-                run.transient_revolutions
-            )));
-        }
-        None => run.revolutions,
-    };
+    let revolutions = self::revolutions(loaded, revolutions)?;
     let scenario_text = write_resolved_scenario(loaded, out)?;
 
     let wall = std::time::Instant::now();
@@ -81,6 +88,12 @@ pub fn dynamics(
     write(&out.join("summary.json"), &text)?;
     match observed.outcome {
         Ok((report, _end)) => {
+            write_wear_maps(&observed.maps, &out.join("wear_maps.json"))?;
+            let mut written = vec![out.join("summary.json"), out.join("wear_maps.json")];
+            written.extend(recorded?);
+            if !print {
+                return Ok(());
+            }
             say!(
                 "{:.1} shaft revolutions in {:.2} s wall ({:.1} rev/s); {} steps, {} rejected, {} right-hand sides",
                 report.shaft_revolutions,
@@ -91,9 +104,6 @@ pub fn dynamics(
                 report.integrator.rhs_evaluations
             );
             say_raw!("{}", wear_table(&observed.wear));
-            write_wear_maps(&observed.maps, &out.join("wear_maps.json"))?;
-            let mut written = vec![out.join("summary.json"), out.join("wear_maps.json")];
-            written.extend(recorded?);
             say_written(&written);
             Ok(())
         }

@@ -9,8 +9,15 @@ use cagewear::scenario::LoadedScenario;
 use std::path::Path;
 
 /// `run`: the main job, the wear co-simulation ([`cagewear::cosim`]); with `resume`, from the
-/// checkpoint in `out`.
-pub fn run(loaded: &LoadedScenario, out: &Path, resume: bool, quiet: bool) -> Result<(), Failure> {
+/// checkpoint in `out`. `print`: the epoch table and the closing report on stdout (a sweep's
+/// cases run without them).
+pub fn run(
+    loaded: &LoadedScenario,
+    out: &Path,
+    resume: bool,
+    quiet: bool,
+    print: bool,
+) -> Result<(), Failure> {
     use cagewear::cosim;
     let model = Model::from_loaded(loaded);
     if !resume && out.join("checkpoint.json").exists() {
@@ -45,14 +52,17 @@ pub fn run(loaded: &LoadedScenario, out: &Path, resume: bool, quiet: bool) -> Re
             bars.epoch_done(String::new());
         }
     }
-    bars.println(&format!(
-        "{:>5} {:>10} {:>10} {:>12} {:>12} {:>10} {:>18} {:>7}",
-        "epoch", "hours", "revs", "pocket c mm", "land c mm", "depth um", "cage regime", "wall s"
-    ));
+    if print {
+        bars.println(&format!(
+            "{:>5} {:>10} {:>10} {:>12} {:>12} {:>10} {:>18} {:>7}",
+            "epoch", "hours", "revs", "pocket c mm", "land c mm", "depth um", "cage regime", "wall s"
+        ));
+    }
     let mut observer = RunObserver {
         model: &model,
         recorder,
         bars,
+        print,
     };
     let outcome = cosim::run(&model, out, progress, &mut observer);
     let RunObserver { recorder, bars, .. } = observer;
@@ -68,6 +78,9 @@ pub fn run(loaded: &LoadedScenario, out: &Path, resume: bool, quiet: bool) -> Re
         _ => Failure::run(e),
     })?;
     let recorded = recorded?;
+    if !print {
+        return Ok(());
+    }
     match &done.life {
         Some(l) => say!(
             "cage life: {:.4} h, by the {}{}",
@@ -106,6 +119,8 @@ struct RunObserver<'a> {
     model: &'a Model,
     recorder: Recorder,
     bars: Bars,
+    /// Print a line an epoch.
+    print: bool,
 }
 
 impl cagewear::dynamics::observe::Sink for RunObserver<'_> {
@@ -148,19 +163,21 @@ impl cagewear::cosim::Observer for RunObserver<'_> {
             .and_then(|()| self.recorder.epoch_done(model, progress))
             .map_err(|e| e.to_string())?;
         let depth_um = 1e6 * r.max_pocket_depth_m.max(r.max_land_depth_m);
-        self.bars.println(&format!(
-            "{:>5} {:>10.4} {:>10.0} {:>12.4} {:>12.4} {:>10.2} {:>18} {:>7.1}",
-            r.epoch,
-            r.end_hours,
-            r.shaft_revolutions,
-            r.pocket_clearance_max_m * 1e3,
-            r.land_clearance_m * 1e3,
-            depth_um,
-            r.stability
-                .regime
-                .map_or(String::new(), |regime| regime.to_string()),
-            r.wall_time_s
-        ));
+        if self.print {
+            self.bars.println(&format!(
+                "{:>5} {:>10.4} {:>10.0} {:>12.4} {:>12.4} {:>10.2} {:>18} {:>7.1}",
+                r.epoch,
+                r.end_hours,
+                r.shaft_revolutions,
+                r.pocket_clearance_max_m * 1e3,
+                r.land_clearance_m * 1e3,
+                depth_um,
+                r.stability
+                    .regime
+                    .map_or(String::new(), |regime| regime.to_string()),
+                r.wall_time_s
+            ));
+        }
         self.bars.epoch_done(format!(
             "{:.4} h worn, pocket clearance {:.4} mm",
             r.end_hours,
