@@ -202,10 +202,15 @@ fn create_dir(out: &Path) -> Result<(), Failure> {
 /// text, which the recordings carry too.
 fn write_resolved_scenario(loaded: &LoadedScenario, out: &Path) -> Result<String, Failure> {
     create_dir(out)?;
-    let text = toml::to_string_pretty(&loaded.scenario)
-        .map_err(|e| Failure::run(format!("cannot write the scenario: {e}")))?;
+    let text = resolved_scenario(loaded)?;
     write(&out.join("scenario.resolved.toml"), &text)?;
     Ok(text)
+}
+
+/// The text of `scenario.resolved.toml`.
+fn resolved_scenario(loaded: &LoadedScenario) -> Result<String, Failure> {
+    toml::to_string_pretty(&loaded.scenario)
+        .map_err(|e| Failure::run(format!("cannot write the scenario: {e}")))
 }
 
 /// Write a file whole ([`cagewear::files::write_whole`]).

@@ -272,6 +272,19 @@ fn a_killed_sweep_resumes_without_redoing_finished_cases() {
         read(&killed.join("results.csv")),
         read(&whole.join("results.csv"))
     );
+    // A finished case whose resolved scenario differs from what the sweep resolves now (the
+    // base changed) is refused.
+    let resolved = killed.join("cases/0000/scenario.resolved.toml");
+    let original = read(&resolved);
+    std::fs::write(
+        &resolved,
+        original.replace("radial_load_n = 0.0", "radial_load_n = 1.0"),
+    )
+    .unwrap();
+    let changed = sweep(&[f, "--out", killed.to_str().unwrap()]);
+    assert_eq!(changed.status.code(), Some(2), "{}", text(&changed.stderr));
+    assert!(text(&changed.stderr).contains("has the base scenario changed?"));
+    std::fs::write(&resolved, original).unwrap();
     // Another sweep into the same folder is refused.
     let other = sweep_file(&dir, TWO_AXES);
     let refused = sweep(&[other.to_str().unwrap(), "--out", killed.to_str().unwrap()]);

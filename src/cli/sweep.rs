@@ -57,6 +57,19 @@ pub fn sweep(path: &Path, out: &Path, options: &Options) -> Result<(), Failure> 
         .filter(|(run, _)| options.shard.is_none_or(|s| s.takes(sweep.run_index(*run))))
         .collect();
     let finished = |run: RunId| sweep.run_dir(out, run).join("status.json").exists();
+    // A finished run must have run the scenario this sweep resolves for it now (the base
+    // file or a mesh it names may have changed since).
+    for (run, loaded) in mine.iter().filter(|(run, _)| finished(*run)) {
+        let path = sweep.run_dir(out, *run).join("scenario.resolved.toml");
+        let now = super::resolved_scenario(loaded)?;
+        if std::fs::read_to_string(&path).ok().as_deref() != Some(now.as_str()) {
+            return Err(Failure::input(format!(
+                "{} differs from the scenario this sweep resolves for case {:04} now (has the base scenario changed?): give another --out, or remove the case's folder to run it again",
+                path.display(),
+                run.case
+            )));
+        }
+    }
     let todo: Vec<(RunId, &LoadedScenario)> = mine
         .iter()
         .copied()
