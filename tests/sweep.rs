@@ -194,6 +194,19 @@ fn jobs_and_shards_give_identical_tables() {
         assert!(one.join("plots").join(format!("{column}.png")).exists());
     }
     assert!(header.contains(&"balls.11.inner_load_mean_n"));
+    // The sections the sweep file's metrics are checked against are the summary's.
+    let metrics = header.iter().position(|h| *h == "error").unwrap() + 1;
+    for column in &header[metrics..] {
+        assert!(
+            *column == "scenario"
+                || cagewear::sweep::plots::check_metric(
+                    cagewear::sweep::SweepCommand::Dynamics,
+                    column
+                )
+                .is_ok(),
+            "{column} is in no section of sweep::plots::summary_sections"
+        );
+    }
     assert!(!header.iter().any(|h| h.contains("wall_time")));
     let rows: Vec<&str> = lines.collect();
     assert_eq!(rows.len(), 4);
@@ -429,6 +442,15 @@ fn a_run_sweep_tabulates_the_cosimulation() {
         "life.hours",
     ] {
         assert!(header.contains(&column), "no column {column} in {header:?}");
+    }
+    let metrics = header.iter().position(|h| *h == "error").unwrap() + 1;
+    for column in &header[metrics..] {
+        assert!(
+            *column == "scenario"
+                || cagewear::sweep::plots::check_metric(cagewear::sweep::SweepCommand::Run, column)
+                    .is_ok(),
+            "{column} is in no section of sweep::plots::summary_sections"
+        );
     }
     let count = header.iter().position(|h| *h == "epochs.count").unwrap();
     for row in table.lines().skip(1) {
