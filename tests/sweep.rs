@@ -55,6 +55,14 @@ fn ok(output: &Output) {
     );
 }
 
+/// Run the sweep `file` into `out` (with `args`), which must succeed; its results.csv.
+fn table_of(file: &Path, out: &Path, args: &[&str]) -> String {
+    let mut all = vec![file.to_str().unwrap(), "--out", out.to_str().unwrap()];
+    all.extend(args);
+    ok(&sweep(&all));
+    read(&out.join("results.csv"))
+}
+
 fn read(path: &Path) -> String {
     std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
@@ -145,8 +153,8 @@ fn jobs_and_shards_give_identical_tables() {
     let one = dir.join("one");
     let two = dir.join("two");
     let sharded = dir.join("sharded");
-    ok(&sweep(&[f, "--out", one.to_str().unwrap(), "--jobs", "1"]));
-    ok(&sweep(&[f, "--out", two.to_str().unwrap(), "--jobs", "2"]));
+    let table = table_of(&file, &one, &["--jobs", "1"]);
+    let table_two = table_of(&file, &two, &["--jobs", "2"]);
     for shard in ["0/2", "1/2"] {
         ok(&sweep(&[
             f,
@@ -160,23 +168,9 @@ fn jobs_and_shards_give_identical_tables() {
         !sharded.join("results.csv").exists(),
         "a shard writes only its case folders"
     );
-    ok(&sweep(&[
-        f,
-        "--out",
-        sharded.to_str().unwrap(),
-        "--collect",
-    ]));
-    let table = read(&one.join("results.csv"));
-    assert_eq!(
-        table,
-        read(&two.join("results.csv")),
-        "--jobs 1 against --jobs 2"
-    );
-    assert_eq!(
-        table,
-        read(&sharded.join("results.csv")),
-        "--jobs 1 against shards"
-    );
+    let table_sharded = table_of(&file, &sharded, &["--collect"]);
+    assert_eq!(table, table_two, "--jobs 1 against --jobs 2");
+    assert_eq!(table, table_sharded, "--jobs 1 against shards");
     let mut lines = table.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
     assert_eq!(
@@ -273,18 +267,8 @@ fn a_killed_sweep_resumes_without_redoing_finished_cases() {
         std::fs::metadata(&summary).unwrap().modified().unwrap(),
         written
     );
-    let whole = dir.join("whole");
-    ok(&sweep(&[
-        f,
-        "--out",
-        whole.to_str().unwrap(),
-        "--jobs",
-        "2",
-    ]));
-    assert_eq!(
-        read(&killed.join("results.csv")),
-        read(&whole.join("results.csv"))
-    );
+    let whole = table_of(&file, &dir.join("whole"), &["--jobs", "2"]);
+    assert_eq!(read(&killed.join("results.csv")), whole);
     // A finished case whose resolved scenario differs from what the sweep resolves now (the
     // base changed) is refused.
     let resolved = killed.join("cases/0000/scenario.resolved.toml");
@@ -316,13 +300,7 @@ fn replicates_are_seeded_and_give_intervals() {
         "command = \"dynamics\"\nrevolutions = 5\nreplicates = 3\nreplicate_perturbation_nm = 5\n[axes]\n\"operating.radial_load_n\" = [250, 500]",
     );
     let out = dir.join("out");
-    ok(&sweep(&[
-        file.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--jobs",
-        "2",
-    ]));
+    table_of(&file, &out, &["--jobs", "2"]);
     let case: serde_json::Value =
         serde_json::from_str(&read(&out.join("cases/0001/case.json"))).unwrap();
     let mut peaks = Vec::new();
@@ -400,12 +378,7 @@ fn a_failing_case_is_recorded_and_the_sweep_goes_on() {
         "command = \"dynamics\"\nrevolutions = 5\n[axes]\n\"integrator.min_step_s\" = [1e-14, 8e-6]",
     );
     let out = dir.join("out");
-    ok(&sweep(&[
-        file.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]));
-    let table = read(&out.join("results.csv"));
+    let table = table_of(&file, &out, &[]);
     let rows: Vec<&str> = table.lines().skip(1).collect();
     assert!(rows[0].starts_with("0,1e-14,done,,"), "{}", rows[0]);
     assert!(rows[1].starts_with("1,8e-6,failed,"), "{}", rows[1]);
@@ -428,12 +401,7 @@ fn a_run_sweep_tabulates_the_cosimulation() {
         "\"run.revolutions\" = 5\n\"cosim.max_epochs\" = 2",
     );
     let out = dir.join("out");
-    ok(&sweep(&[
-        file.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]));
-    let table = read(&out.join("results.csv"));
+    let table = table_of(&file, &out, &[]);
     let header: Vec<&str> = table.lines().next().unwrap().split(',').collect();
     for column in [
         "epochs.count",

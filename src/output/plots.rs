@@ -48,6 +48,20 @@ pub(crate) fn figure(v: f64) -> String {
     }
 }
 
+/// The colour at `x` in [0, 1] (clamped; NaN is 0) of a scale linear between evenly spaced
+/// RGB `stops`: the shared interpolation of the plots' and the viewer's colour scales.
+pub(crate) fn colour_scale(stops: &[[f64; 3]], x: f64) -> [u8; 3] {
+    let x = if x.is_finite() {
+        x.clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let s = x * (stops.len() - 1) as f64;
+    let k = (s.floor() as usize).min(stops.len() - 2);
+    let t = s - k as f64;
+    [0, 1, 2].map(|i| (stops[k][i] + t * (stops[k + 1][i] - stops[k][i])).round() as u8)
+}
+
 pub(crate) fn register_font() {
     static ONCE: std::sync::Once = std::sync::Once::new();
     ONCE.call_once(|| {

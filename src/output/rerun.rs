@@ -1015,16 +1015,8 @@ pub fn depth_colour(x: f64) -> rerun::Color {
         [240.0, 210.0, 40.0],
         [220.0, 40.0, 30.0],
     ];
-    let x = if x.is_finite() {
-        x.clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    let s = x * (STOPS.len() - 1) as f64;
-    let k = (s.floor() as usize).min(STOPS.len() - 2);
-    let t = s - k as f64;
-    let c = |i: usize| (STOPS[k][i] + t * (STOPS[k + 1][i] - STOPS[k][i])).round() as u8;
-    rerun::Color::from_rgb(c(0), c(1), c(2))
+    let [r, g, b] = super::plots::colour_scale(&STOPS, x);
+    rerun::Color::from_rgb(r, g, b)
 }
 
 #[cfg(test)]

@@ -160,24 +160,15 @@ pub struct HeatCell {
 /// Viridis (matplotlib's perceptually uniform map), by linear interpolation between five of
 /// its colours; `t` in [0, 1].
 fn viridis(t: f64) -> RGBColor {
-    const STOPS: [(f64, f64, f64); 5] = [
-        (68.0, 1.0, 84.0),
-        (59.0, 82.0, 139.0),
-        (33.0, 145.0, 140.0),
-        (94.0, 201.0, 98.0),
-        (253.0, 231.0, 37.0),
+    const STOPS: [[f64; 3]; 5] = [
+        [68.0, 1.0, 84.0],
+        [59.0, 82.0, 139.0],
+        [33.0, 145.0, 140.0],
+        [94.0, 201.0, 98.0],
+        [253.0, 231.0, 37.0],
     ];
-    let t = if t.is_finite() {
-        t.clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    let s = t * (STOPS.len() - 1) as f64;
-    let k = (s.floor() as usize).min(STOPS.len() - 2);
-    let f = s - k as f64;
-    let (a, b) = (STOPS[k], STOPS[k + 1]);
-    let mix = |p: f64, q: f64| (p + f * (q - p)).round() as u8;
-    RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
+    let [r, g, b] = super::plots::colour_scale(&STOPS, t);
+    RGBColor(r, g, b)
 }
 
 /// A heat map: `cells[ix][iy]` over `x_ticks` (left to right) and `y_ticks` (bottom to top);
