@@ -55,7 +55,14 @@ pub fn run(
     if print {
         bars.println(&format!(
             "{:>5} {:>10} {:>10} {:>12} {:>12} {:>10} {:>18} {:>7}",
-            "epoch", "hours", "revs", "pocket c mm", "land c mm", "depth um", "cage regime", "wall s"
+            "epoch",
+            "hours",
+            "revs",
+            "pocket c mm",
+            "land c mm",
+            "depth um",
+            "cage regime",
+            "wall s"
         ));
     }
     let mut observer = RunObserver {
