@@ -580,7 +580,9 @@ pub fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<Option<T
         })
 }
 
-/// Write `value` as pretty JSON, whole ([`crate::files::write_whole`]).
+/// Write `value` as pretty JSON, whole: to a temporary file of this process beside it, then
+/// renamed over it, so that shards starting at once may each write the same record
+/// (`sweep.json`, a `case.json` their replicates share) and a reader sees one whole.
 pub fn write_json<T: Serialize>(path: &Path, value: &T) -> Result<(), SweepError> {
     let io = |reason: String| SweepError::Io {
         path: path.display().to_string(),
@@ -590,7 +592,9 @@ pub fn write_json<T: Serialize>(path: &Path, value: &T) -> Result<(), SweepError
     if let Some(dir) = path.parent() {
         std::fs::create_dir_all(dir).map_err(|e| io(e.to_string()))?;
     }
-    crate::files::write_whole(path, &text).map_err(|e| io(e.to_string()))
+    let tmp = path.with_extension(format!("{}.tmp", std::process::id()));
+    std::fs::write(&tmp, text).map_err(|e| io(e.to_string()))?;
+    std::fs::rename(&tmp, path).map_err(|e| io(e.to_string()))
 }
 
 #[cfg(test)]
