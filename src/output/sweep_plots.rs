@@ -173,7 +173,8 @@ fn viridis(t: f64) -> RGBColor {
 
 /// A heat map: `cells[ix][iy]` over `x_ticks` (left to right) and `y_ticks` (bottom to top);
 /// `None` is a case with no finished run (grey, "failed"). Each cell prints its value (and
-/// "± half width" with replicates); a colour bar gives the scale.
+/// "± half width" with replicates); a colour bar gives the scale, logarithmic when the values
+/// are positive and span more than a factor of 30.
 #[allow(clippy::too_many_arguments)]
 pub fn heat_map(
     path: &Path,
@@ -207,7 +208,12 @@ pub fn heat_map(
             hi + 0.5 * hi.abs().max(1e-12),
         )
     };
-    let shade = |v: f64| (v - lo) / (hi - lo);
+    // Values over more than a factor of 30 (wear rates, say) are coloured on a log scale, so
+    // the small ones do not all look alike.
+    let log = lo > 0.0 && hi / lo > 30.0;
+    let scaled = |v: f64| if log { v.ln() } else { v };
+    let (slo, shi) = (scaled(lo), scaled(hi));
+    let shade = |v: f64| (scaled(v) - slo) / (shi - slo);
     let (width, height) = (1200u32, 820u32);
     let root = BitMapBackend::new(path, (width, height)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(&e))?;
@@ -297,23 +303,51 @@ pub fn heat_map(
         .margin_bottom(90)
         .margin_right(20)
         .y_label_area_size(90)
-        .caption(value_label, ("sans-serif", 17))
-        .build_cartesian_2d(0.0..1.0, lo..hi)
+        .caption(
+            if log {
+                format!("{value_label}, log scale")
+            } else {
+                value_label.to_string()
+            },
+            ("sans-serif", 17),
+        )
+        .build_cartesian_2d(0.0..1.0, slo..shi)
         .map_err(|e| err(&e))?;
     scale
         .configure_mesh()
         .disable_mesh()
         .disable_x_axis()
-        .y_labels(6)
+        // On a log scale the ticks are drawn below, at 1, 2 and 5 times powers of ten.
+        .y_labels(if log { 0 } else { 6 })
         .y_label_formatter(&|v| figure(*v))
         .label_style(("sans-serif", 16))
         .draw()
         .map_err(|e| err(&e))?;
+    if log {
+        let ticks: Vec<f64> = (lo.log10().floor() as i32..=hi.log10().ceil() as i32)
+            .flat_map(|k| [1.0, 2.0, 5.0].map(|m| m * 10f64.powi(k)))
+            .filter(|v| (lo..=hi).contains(v))
+            .collect();
+        scale
+            .draw_series(ticks.iter().map(|&v| {
+                EmptyElement::at((0.0, v.ln()))
+                    + PathElement::new([(0, 0), (-6, 0)], BLACK.stroke_width(1))
+                    + Text::new(
+                        figure(v),
+                        (-10, 0),
+                        ("sans-serif", 16)
+                            .into_font()
+                            .color(&BLACK)
+                            .pos(Pos::new(HPos::Right, VPos::Center)),
+                    )
+            }))
+            .map_err(|e| err(&e))?;
+    }
     let steps = 100;
     scale
         .draw_series((0..steps).map(|k| {
-            let a = lo + (hi - lo) * k as f64 / steps as f64;
-            let b = lo + (hi - lo) * (k + 1) as f64 / steps as f64;
+            let a = slo + (shi - slo) * k as f64 / steps as f64;
+            let b = slo + (shi - slo) * (k + 1) as f64 / steps as f64;
             Rectangle::new(
                 [(0.0, a), (1.0, b)],
                 viridis((k as f64 + 0.5) / steps as f64).filled(),
