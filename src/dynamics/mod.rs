@@ -230,9 +230,9 @@ pub fn run(
                     time: t,
                     step: t - t_before,
                     pockets: &pockets,
-                    land_load: land.load,
+                    land: &land,
                     land_faces: &land_faces,
-                    wear: &step_state.wear,
+                    state: &step_state,
                 });
             }
         }

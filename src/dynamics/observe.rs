@@ -67,11 +67,13 @@ pub struct StepEvent<'a> {
     pub step: f64,
     /// Each pocket's contact with its ball.
     pub pockets: &'a [crate::interfaces::ball_pocket::PocketOutput],
-    /// Guide land load, N, and its touching faces `(face, pressure Pa, sliding speed m/s)`.
-    pub land_load: f64,
+    /// The guide land's contact, and its touching faces `(face, pressure Pa, sliding speed
+    /// m/s)`.
+    pub land: &'a crate::interfaces::cage_land::LandOutput,
     pub land_faces: &'a [(u32, f64, f64)],
-    /// Worn volumes accumulated since the start of the run.
-    pub wear: &'a super::state::Wear,
+    /// The state at the end of the step (with the worn volumes accumulated since the start of
+    /// the run).
+    pub state: &'a super::state::State,
 }
 
 /// Receives samples (and, if it asks, every accepted step); must not change the run.

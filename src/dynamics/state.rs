@@ -277,6 +277,35 @@ pub fn put_ring(
 }
 
 impl State {
+    /// `balls` balls, the ring and the cage at the origin, at rest, unrotated, unworn (for
+    /// observers' tests, which set what they read).
+    #[cfg(test)]
+    pub fn at_rest(balls: usize) -> Self {
+        let body = Ball {
+            position: Vector3::zeros(),
+            velocity: Vector3::zeros(),
+            orientation: Quaternion::identity(),
+            angular_velocity: Vector3::zeros(),
+        };
+        Self {
+            time: 0.0,
+            balls: vec![body.clone(); balls],
+            inner_ring: InnerRing {
+                position: Vector3::zeros(),
+                velocity: Vector3::zeros(),
+                tilt: [0.0; 2],
+                tilt_rate: [0.0; 2],
+            },
+            cage: Cage {
+                position: body.position,
+                velocity: body.velocity,
+                orientation: body.orientation,
+                angular_velocity: body.angular_velocity,
+            },
+            wear: Wear::zero(balls),
+        }
+    }
+
     /// Write into the flat vector `y` (of [`dimension`]).
     pub fn pack(&self, y: &mut [f64]) {
         let layout = Layout::new(self.balls.len());

@@ -10,6 +10,7 @@ use crate::model::Model;
 use crate::observed::Observed;
 use crate::observed::summary::{BallSummary, PowerSummary};
 use crate::stability::Stability;
+use crate::stability::force_balance::ForceBalance;
 use crate::wear::map::{WearMap, WearMapSink};
 use crate::wear::rates::{Convergence, WearRates};
 use serde::Serialize;
@@ -103,6 +104,9 @@ pub struct CageSummary {
     pub bore_growth_m: f64,
     #[serde(flatten)]
     pub motion: Stability,
+    /// The time-mean force balance in the whirl's frame, and the pocket forces' and orbital
+    /// speeds' patterns around the load ([`ForceBalance`]).
+    pub force_balance: ForceBalance,
 }
 
 impl DynamicsSummary {
@@ -126,7 +130,12 @@ impl DynamicsSummary {
             inner_race: InnerRaceSummary {
                 position_mean_m: statistics.inner_race_position_mean_m,
             },
-            cage: CageSummary::new(model, setup, &observed.stability.stability()),
+            cage: CageSummary::new(
+                model,
+                setup,
+                &observed.stability.stability(),
+                observed.force_balance.balance(),
+            ),
         }
     }
 }
@@ -169,12 +178,13 @@ impl WearMapsSummary {
 }
 
 impl CageSummary {
-    fn new(model: &Model, setup: &Setup, s: &Stability) -> Self {
+    fn new(model: &Model, setup: &Setup, s: &Stability, force_balance: ForceBalance) -> Self {
         Self {
             mass_kg: model.cage_body.mass,
             operating_land_clearance_diametral_m: setup.land_clearance,
             bore_growth_m: setup.cage_growth.bore_shift_m,
             motion: s.clone(),
+            force_balance,
         }
     }
 }

@@ -10,6 +10,7 @@ use crate::dynamics::observe::{Fanout, Sink};
 use crate::dynamics::{DynamicsError, RunLength, RunReport, Setup, State, run};
 use crate::model::Model;
 use crate::stability::StabilitySink;
+use crate::stability::force_balance::ForceBalanceSink;
 use crate::stability::regime::Thresholds;
 use crate::wear::map::WearMapSink;
 use crate::wear::rates::WearRatesSink;
@@ -21,6 +22,7 @@ pub struct Observed {
     pub outcome: Result<(RunReport, State), DynamicsError>,
     pub stats: SummarySink,
     pub stability: StabilitySink,
+    pub force_balance: ForceBalanceSink,
     pub wear: WearRatesSink,
     pub maps: WearMapSink,
 }
@@ -28,6 +30,23 @@ pub struct Observed {
 /// The shaft period of the run's operating point, s.
 pub fn shaft_period(setup: &Setup) -> f64 {
     2.0 * std::f64::consts::PI / setup.params.operating.shaft_speed.abs()
+}
+
+/// The excursion against the cage of a ball following the quasi-static (kinematic) orbital
+/// speed of its place in the load zone ([`crate::stability::force_balance::excursion`]), m.
+fn kinematic_excursion(solution: &crate::quasi_static::Solution, load_speed: f64) -> f64 {
+    use crate::stability::force_balance::{excursion, first_harmonic};
+    let balls = &solution.ball_states;
+    let mean = solution.mean_orbital_speed();
+    if balls.is_empty() || mean == 0.0 {
+        return 0.0;
+    }
+    let relative: Vec<f64> = balls
+        .iter()
+        .map(|b| b.speeds.orbital / mean - 1.0)
+        .collect();
+    let radius = balls.iter().map(|b| b.centre[1]).sum::<f64>() / balls.len() as f64;
+    excursion(first_harmonic(&relative), mean, radius, load_speed)
 }
 
 /// The longest a run of `revolutions` can go on (to `run.max_revolutions` when it runs until
@@ -82,6 +101,14 @@ pub fn run_observed(
         0.5 * setup.land_clearance,
         load_speed,
     );
+    let mut force_balance = ForceBalanceSink::new(
+        transient_end,
+        model.cage_body.mass,
+        load_speed,
+        op.shaft_speed,
+        model.cage.pocket_clearance,
+        kinematic_excursion(&setup.quasi_static, load_speed),
+    );
     let mut wear = WearRatesSink::new(
         z,
         transient_end,
@@ -97,18 +124,20 @@ pub fn run_observed(
     // One run window (the first, then each convergence window), seen by every sink.
     let mut run_window = |stats: &mut SummarySink,
                           stability: &mut StabilitySink,
+                          force_balance: &mut ForceBalanceSink,
                           wear: &mut WearRatesSink,
                           maps: &mut WearMapSink,
                           from: &State,
                           length: &RunLength| {
         let mut all = Fanout {
-            sinks: vec![stats, stability, wear, maps, &mut *extra],
+            sinks: vec![stats, stability, force_balance, wear, maps, &mut *extra],
         };
         run(model, setup, from, length, &mut all)
     };
     let mut outcome = run_window(
         &mut stats,
         &mut stability,
+        &mut force_balance,
         &mut wear,
         &mut maps,
         start,
@@ -129,13 +158,22 @@ pub fn run_observed(
             ..length
         };
         let previous = report.clone();
-        outcome = run_window(&mut stats, &mut stability, &mut wear, &mut maps, end, &more)
-            .map(|(r, e)| (previous.followed_by(&r), e));
+        outcome = run_window(
+            &mut stats,
+            &mut stability,
+            &mut force_balance,
+            &mut wear,
+            &mut maps,
+            end,
+            &more,
+        )
+        .map(|(r, e)| (previous.followed_by(&r), e));
     }
     Observed {
         outcome,
         stats,
         stability,
+        force_balance,
         wear,
         maps,
     }

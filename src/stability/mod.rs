@@ -21,6 +21,7 @@
 //! bearing engineer and compares the reference with the study.
 
 use crate::dynamics::observe::{Sample, Sink, StepEvent};
+pub mod force_balance;
 pub mod regime;
 
 use crate::statistics::Running;
@@ -249,7 +250,7 @@ impl Sink for StabilitySink {
             *flag = touching;
         }
         self.observed_time += event.step;
-        if event.land_load > 0.0 {
+        if event.land.load > 0.0 {
             self.land_time += event.step;
         }
     }
@@ -258,8 +259,10 @@ impl Sink for StabilitySink {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::dynamics::state::State;
     use crate::dynamics::state::Wear;
     use crate::interfaces::ball_pocket::PocketOutput;
+    use crate::interfaces::cage_land::LandOutput;
 
     const CAGE_SPEED: f64 = 2900.0;
     const SHAFT_SPEED: f64 = 6650.0;
@@ -277,6 +280,7 @@ mod tests {
         let mut sink = StabilitySink::new(12, 0.0, period, thresholds, CLEARANCE, SHAFT_SPEED);
         let dt = period / 36.0;
         let wear = Wear::zero(12);
+        let state = State::at_rest(12);
         let mut pockets = vec![PocketOutput::default(); 12];
         for i in 0..36 * 200 {
             let t = i as f64 * dt;
@@ -304,9 +308,12 @@ mod tests {
                 time: t + dt,
                 step: dt,
                 pockets: &pockets,
-                land_load: sample.land_load,
+                land: &LandOutput {
+                    load: sample.land_load,
+                    ..LandOutput::default()
+                },
                 land_faces: &[],
-                wear: &wear,
+                state: &state,
             });
         }
         sink.stability()

@@ -214,16 +214,16 @@ impl Sink for WearMapSink {
             self.last_land_faces.clear();
             self.last_land_faces.extend_from_slice(event.land_faces);
         }
-        let Some(before) = self.last_wear.replace(event.wear.clone()) else {
+        let Some(before) = self.last_wear.replace(event.state.wear.clone()) else {
             return;
         };
         if event.time <= self.transient_end {
             return;
         }
         for j in 0..event.pockets.len() {
-            self.spread_pocket(j, event.wear.pockets[j] - before.pockets[j]);
+            self.spread_pocket(j, event.state.wear.pockets[j] - before.pockets[j]);
         }
-        self.spread_land(event.wear.cage_land - before.cage_land);
+        self.spread_land(event.state.wear.cage_land - before.cage_land);
         self.map.time += event.step;
     }
 }
