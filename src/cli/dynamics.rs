@@ -5,6 +5,7 @@ use cagewear::dynamics;
 use cagewear::dynamics::observe::Fanout;
 use cagewear::model::Model;
 use cagewear::observed::dynamics_summary::DynamicsSummary;
+use cagewear::output::plots;
 use cagewear::output::progress::Bars;
 use cagewear::output::recorder::{self, Recorder};
 use cagewear::scenario::LoadedScenario;
@@ -91,6 +92,12 @@ pub fn dynamics(
             write_wear_maps(&observed.maps, &out.join("wear_maps.json"))?;
             let mut written = vec![out.join("summary.json"), out.join("wear_maps.json")];
             written.extend(recorded?);
+            if model.output.plots {
+                written.extend(
+                    plots::force_pattern_plots(&out.join("plots"), &summary.cage.force_balance)
+                        .map_err(Failure::run)?,
+                );
+            }
             if !print {
                 return Ok(());
             }

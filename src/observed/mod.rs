@@ -32,21 +32,25 @@ pub fn shaft_period(setup: &Setup) -> f64 {
     2.0 * std::f64::consts::PI / setup.params.operating.shaft_speed.abs()
 }
 
-/// The excursion against the cage of a ball following the quasi-static (kinematic) orbital
-/// speed of its place in the load zone ([`crate::stability::force_balance::excursion`]), m.
-fn kinematic_excursion(solution: &crate::quasi_static::Solution, load_speed: f64) -> f64 {
+/// The quasi-static (kinematic) balls' orbital speeds relative to their mean, and the
+/// excursion against the cage of a ball following that speed for its place in the load zone
+/// ([`crate::stability::force_balance::excursion`]), m.
+fn kinematic_pattern(solution: &crate::quasi_static::Solution, load_speed: f64) -> (f64, Vec<f64>) {
     use crate::stability::force_balance::{excursion, first_harmonic};
     let balls = &solution.ball_states;
     let mean = solution.mean_orbital_speed();
     if balls.is_empty() || mean == 0.0 {
-        return 0.0;
+        return (0.0, Vec::new());
     }
     let relative: Vec<f64> = balls
         .iter()
         .map(|b| b.speeds.orbital / mean - 1.0)
         .collect();
     let radius = balls.iter().map(|b| b.centre[1]).sum::<f64>() / balls.len() as f64;
-    excursion(first_harmonic(&relative), mean, radius, load_speed)
+    (
+        excursion(first_harmonic(&relative), mean, radius, load_speed),
+        relative,
+    )
 }
 
 /// The longest a run of `revolutions` can go on (to `run.max_revolutions` when it runs until
@@ -101,13 +105,16 @@ pub fn run_observed(
         0.5 * setup.land_clearance,
         load_speed,
     );
+    let (kinematic_excursion, kinematic_speeds) =
+        kinematic_pattern(&setup.quasi_static, load_speed);
     let mut force_balance = ForceBalanceSink::new(
         transient_end,
         model.cage_body.mass,
         load_speed,
         op.shaft_speed,
         model.cage.pocket_clearance,
-        kinematic_excursion(&setup.quasi_static, load_speed),
+        kinematic_excursion,
+        kinematic_speeds,
     );
     let mut wear = WearRatesSink::new(
         z,

@@ -391,6 +391,85 @@ pub fn fast_loop_plots(
     Ok(written)
 }
 
+/// The cage's force pattern of one run ([`ForceBalance`]) into `dir`: each ball's mean pocket
+/// drive on the cage by the ball's angle ahead of the radial load's direction and ahead of
+/// the whirl direction (`cage_pocket_drive.png`), and the balls' orbital speed by their angle
+/// ahead of the load (`ball_orbital_speed_pattern.png`). Returns the files written.
+///
+/// [`ForceBalance`]: crate::stability::force_balance::ForceBalance
+pub fn force_pattern_plots(
+    dir: &Path,
+    balance: &crate::stability::force_balance::ForceBalance,
+) -> Result<Vec<PathBuf>, PlotError> {
+    std::fs::create_dir_all(dir).map_err(|e| PlotError {
+        path: dir.display().to_string(),
+        reason: e.to_string(),
+    })?;
+    let w = balance.bin_width_deg;
+    let by_angle = |label: &str, values: &[f64], scale: f64| Series {
+        label: label.to_string(),
+        points: values
+            .iter()
+            .enumerate()
+            .map(|(i, v)| ((i as f64 + 0.5) * w, scale * v))
+            .collect(),
+    };
+    let drive = dir.join("cage_pocket_drive.png");
+    line_plot(
+        &drive,
+        "Pocket force on the cage along each ball's travel (> 0: the ball drives the cage)",
+        "ball's angle ahead of the load (or of the whirl direction), deg",
+        "mean force along the ball's travel, N",
+        &[
+            by_angle(
+                "ball's angle from the radial load",
+                &balance.pocket_drive_by_load_angle_n,
+                1.0,
+            ),
+            by_angle(
+                &format!(
+                    "from the whirl direction ({:.0} deg ahead of the load, coherence {:.2})",
+                    balance.whirl_angle_ahead_of_load_deg, balance.whirl_load_coherence
+                ),
+                &balance.pocket_drive_by_whirl_angle_n,
+                1.0,
+            ),
+        ],
+        0.0,
+    )?;
+    let speed = dir.join("ball_orbital_speed_pattern.png");
+    line_plot(
+        &speed,
+        "Ball orbital speed by the ball's angle from the radial load",
+        "ball's angle ahead of the radial load's direction, deg",
+        "orbital speed over the ball set's mean, less 1, %",
+        &[
+            by_angle(
+                &format!(
+                    "excursion over pocket play {:.2} (quasi-static {:.2})",
+                    balance.ball_excursion_over_pocket_play,
+                    balance.kinematic_ball_excursion_over_pocket_play
+                ),
+                &balance.orbital_speed_by_load_angle,
+                100.0,
+            ),
+            Series {
+                label: "quasi-static, each ball at its place (no cage)".to_string(),
+                points: {
+                    let k = &balance.kinematic_orbital_speed_by_ball;
+                    let step = 360.0 / k.len().max(1) as f64;
+                    k.iter()
+                        .enumerate()
+                        .map(|(j, v)| (j as f64 * step, 100.0 * v))
+                        .collect()
+                },
+            },
+        ],
+        0.0,
+    )?;
+    Ok(vec![drive, speed])
+}
+
 /// The epochs' figures against wear time, into `dir`; returns the files written.
 pub fn epoch_plots(dir: &Path, records: &[EpochRecord]) -> Result<Vec<PathBuf>, PlotError> {
     std::fs::create_dir_all(dir).map_err(|e| PlotError {

@@ -209,8 +209,10 @@ pub fn heat_map(
         )
     };
     // Values over more than a factor of 30 (wear rates, say) are coloured on a log scale, so
-    // the small ones do not all look alike.
-    let log = lo > 0.0 && hi / lo > 30.0;
+    // the small ones do not all look alike; past a factor of a million the smallest are
+    // rounding noise about a zero (a quantity that vanishes in some case), and a linear scale
+    // shows them as the zeros they are.
+    let log = lo > 0.0 && hi / lo > 30.0 && hi / lo < 1e6;
     let scaled = |v: f64| if log { v.ln() } else { v };
     let (slo, shi) = (scaled(lo), scaled(hi));
     let shade = |v: f64| (scaled(v) - slo) / (shi - slo);

@@ -59,8 +59,10 @@ pub struct ForceBalanceSink {
     sense: f64,
     /// Diametral pocket clearance, m (the scenario's validation keeps it above 0).
     pocket_clearance: f64,
-    /// The quasi-static solution's excursion, m.
+    /// The quasi-static solution's excursion, m, and its balls' orbital speeds relative to
+    /// their mean (ball `j` at `j 360 / z` deg ahead of the load).
     kinematic_excursion: f64,
+    kinematic_speeds: Vec<f64>,
     time: f64,
     /// Sums of (value x step), divided by `time` at the end.
     land: Vector2<f64>,
@@ -136,13 +138,18 @@ pub struct ForceBalance {
     /// speed for its place in the load zone, no cage): the prediction before the run,
     /// dimensionless.
     pub kinematic_ball_excursion_over_pocket_play: f64,
+    /// The quasi-static solution's orbital speeds relative to their mean, ball `j` at
+    /// `j 360 / z` deg ahead of the load, dimensionless: the pattern the balls would follow
+    /// without a cage.
+    pub kinematic_orbital_speed_by_ball: Vec<f64>,
 }
 
 impl ForceBalanceSink {
     /// `transient_end` (s) starts the means; `cage_mass` (kg); `load_speed` (rad/s) the radial
     /// load's direction's speed (0 for a fixed load or none); `shaft_speed` (rad/s) for the
     /// sense of rotation; `pocket_clearance` (m) diametral; `kinematic_excursion` (m) the
-    /// quasi-static solution's ([`excursion`]).
+    /// quasi-static solution's ([`excursion`]) and `kinematic_speeds` its balls' relative
+    /// orbital speeds.
     pub fn new(
         transient_end: f64,
         cage_mass: f64,
@@ -150,6 +157,7 @@ impl ForceBalanceSink {
         shaft_speed: f64,
         pocket_clearance: f64,
         kinematic_excursion: f64,
+        kinematic_speeds: Vec<f64>,
     ) -> Self {
         Self {
             transient_end,
@@ -158,6 +166,7 @@ impl ForceBalanceSink {
             sense: if shaft_speed < 0.0 { -1.0 } else { 1.0 },
             pocket_clearance,
             kinematic_excursion,
+            kinematic_speeds,
             time: 0.0,
             land: Vector2::zeros(),
             pockets: Vector2::zeros(),
@@ -215,6 +224,7 @@ impl ForceBalanceSink {
             ball_excursion_m: excursion,
             ball_excursion_over_pocket_play: excursion / play,
             kinematic_ball_excursion_over_pocket_play: self.kinematic_excursion / play,
+            kinematic_orbital_speed_by_ball: self.kinematic_speeds.clone(),
         }
     }
 }
@@ -354,7 +364,8 @@ mod tests {
     fn run(whirl: f64, load_speed: f64) -> ForceBalance {
         let mu = 0.15;
         let centripetal = MASS * RADIUS * whirl * whirl;
-        let mut sink = ForceBalanceSink::new(0.0, MASS, load_speed, 6650.0, 0.25e-3, 0.0);
+        let mut sink =
+            ForceBalanceSink::new(0.0, MASS, load_speed, 6650.0, 0.25e-3, 0.0, Vec::new());
         let mut state = State::at_rest(2);
         let dt = 1e-6;
         for i in 1..=20_000 {
