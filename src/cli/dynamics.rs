@@ -80,7 +80,7 @@ pub fn dynamics(
     // The files are closed whether the run ended or failed: what was recorded stays readable.
     let recorded = recorder
         .end_run(0.0)
-        .and_then(|()| recorder.finish(&[]))
+        .and_then(|()| recorder.finish(&[], None))
         .map_err(Failure::run);
     let wall_time = wall.elapsed().as_secs_f64();
     // The summary of what ran, whether the run ended or failed.

@@ -75,11 +75,13 @@ pub fn run(
     let RunObserver { recorder, bars, .. } = observer;
     bars.finish();
     // The files are closed whether the loop ended or failed: what was recorded stays readable.
-    let records = match &outcome {
-        Ok(done) => done.records.clone(),
-        Err(_) => Vec::new(),
+    let (records, onset) = match &outcome {
+        Ok(done) => (done.records.clone(), done.instability_onset.clone()),
+        Err(_) => (Vec::new(), None),
     };
-    let recorded = recorder.finish(&records).map_err(Failure::run);
+    let recorded = recorder
+        .finish(&records, onset.as_ref())
+        .map_err(Failure::run);
     let done = outcome.map_err(|e| match e {
         cosim::CosimError::Surfaces(_) => Failure::input(e),
         _ => Failure::run(e),

@@ -3,7 +3,7 @@
 //! and standard deviation (for time histories, over the samples after the start-up transient).
 
 use super::frames::Frame;
-use crate::cosim::EpochRecord;
+use crate::cosim::{EpochRecord, Onset};
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
 
@@ -48,6 +48,12 @@ pub(crate) fn figure(v: f64) -> String {
     }
 }
 
+/// An axis tick's value, the rounding of the axis's tick arithmetic about zero (`-5.6e-17`)
+/// put back to 0: values within a billionth of the axis's `span`.
+fn tick(v: f64, span: f64) -> f64 {
+    if v.abs() < 1e-9 * span.abs() { 0.0 } else { v }
+}
+
 /// The colour at `x` in [0, 1] (clamped; NaN is 0) of a scale linear between evenly spaced
 /// RGB `stops`: the shared interpolation of the plots' and the viewer's colour scales.
 pub(crate) fn colour_scale(stops: &[[f64; 3]], x: f64) -> [u8; 3] {
@@ -85,8 +91,14 @@ pub(crate) const PALETTE: [RGBColor; 8] = [
     RGBColor(127, 127, 127),
 ];
 
+/// A vertical line across a plot at `x`, with its legend entry.
+pub struct Marker {
+    pub x: f64,
+    pub label: String,
+}
+
 /// A line plot of `series`, each legend entry "label: mean m, sd s" over the points with
-/// `x >= stats_from`.
+/// `x >= stats_from`, and a black vertical line at each of `markers`.
 pub fn line_plot(
     path: &Path,
     title: &str,
@@ -94,6 +106,7 @@ pub fn line_plot(
     y_label: &str,
     series: &[Series],
     stats_from: f64,
+    markers: &[Marker],
 ) -> Result<(), PlotError> {
     register_font();
     let err = |e: &dyn std::fmt::Display| PlotError {
@@ -144,8 +157,8 @@ pub fn line_plot(
         .configure_mesh()
         .x_desc(x_label)
         .y_desc(y_label)
-        .x_label_formatter(&|v| figure(*v))
-        .y_label_formatter(&|v| figure(*v))
+        .x_label_formatter(&|v| figure(tick(*v, x1 - x0)))
+        .y_label_formatter(&|v| figure(tick(*v, y1 - y0)))
         .label_style(("sans-serif", 16))
         .axis_desc_style(("sans-serif", 18))
         .draw()
@@ -166,6 +179,16 @@ pub fn line_plot(
                 figure(sd)
             ))
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], colour.stroke_width(3)));
+    }
+    for m in markers.iter().filter(|m| m.x.is_finite()) {
+        chart
+            .draw_series(LineSeries::new(
+                [(m.x, y0), (m.x, y1)],
+                BLACK.stroke_width(2),
+            ))
+            .map_err(|e| err(&e))?
+            .label(m.label.clone())
+            .legend(|(x, y)| PathElement::new([(x, y - 6), (x, y + 6)], BLACK.stroke_width(3)));
     }
     chart
         .configure_series_labels()
@@ -289,7 +312,7 @@ pub fn fast_loop_plots(
     let mut plot =
         |name: &str, title: &str, y: &str, series: Vec<Series>| -> Result<(), PlotError> {
             let path = dir.join(name);
-            line_plot(&path, title, x, y, &series, 1e3 * stats_from)?;
+            line_plot(&path, title, x, y, &series, 1e3 * stats_from, &[])?;
             written.push(path);
             Ok(())
         };
@@ -436,6 +459,7 @@ pub fn force_pattern_plots(
             ),
         ],
         0.0,
+        &[],
     )?;
     let speed = dir.join("ball_orbital_speed_pattern.png");
     line_plot(
@@ -466,12 +490,18 @@ pub fn force_pattern_plots(
             },
         ],
         0.0,
+        &[],
     )?;
     Ok(vec![drive, speed])
 }
 
-/// The epochs' figures against wear time, into `dir`; returns the files written.
-pub fn epoch_plots(dir: &Path, records: &[EpochRecord]) -> Result<Vec<PathBuf>, PlotError> {
+/// The epochs' figures against wear time, into `dir`, the instability onset (when there was
+/// one) marked on the clearance, stability and collision plots; returns the files written.
+pub fn epoch_plots(
+    dir: &Path,
+    records: &[EpochRecord],
+    onset: Option<&Onset>,
+) -> Result<Vec<PathBuf>, PlotError> {
     std::fs::create_dir_all(dir).map_err(|e| PlotError {
         path: dir.display().to_string(),
         reason: e.to_string(),
@@ -486,13 +516,24 @@ pub fn epoch_plots(dir: &Path, records: &[EpochRecord]) -> Result<Vec<PathBuf>, 
     let x = "wear time at the epoch's start, h";
     let mm3_h = 1e9 * 3600.0;
     let mut written = Vec::new();
-    let mut plot =
-        |name: &str, title: &str, y: &str, series: Vec<Series>| -> Result<(), PlotError> {
-            let path = dir.join(name);
-            line_plot(&path, title, x, y, &series, f64::NEG_INFINITY)?;
-            written.push(path);
-            Ok(())
-        };
+    let markers: Vec<Marker> = onset
+        .map(|o| Marker {
+            x: o.hours,
+            label: format!("instability onset, epoch {}", o.epoch),
+        })
+        .into_iter()
+        .collect();
+    let mut plot = |name: &str,
+                    title: &str,
+                    y: &str,
+                    series: Vec<Series>,
+                    markers: &[Marker]|
+     -> Result<(), PlotError> {
+        let path = dir.join(name);
+        line_plot(&path, title, x, y, &series, f64::NEG_INFINITY, markers)?;
+        written.push(path);
+        Ok(())
+    };
     plot(
         "clearances_vs_wear_time.png",
         "Diametral clearances at rest",
@@ -502,6 +543,7 @@ pub fn epoch_plots(dir: &Path, records: &[EpochRecord]) -> Result<Vec<PathBuf>, 
             curve("pocket (mean)", &|r| r.pocket_clearance_mean_m * 1e3),
             curve("guide land", &|r| r.land_clearance_m * 1e3),
         ],
+        &markers,
     )?;
     plot(
         "wear_rates_vs_wear_time.png",
@@ -514,6 +556,7 @@ pub fn epoch_plots(dir: &Path, records: &[EpochRecord]) -> Result<Vec<PathBuf>, 
             curve("cage land", &|r| r.wear_rates_m3_s.cage_land * mm3_h),
             curve("cage total", &|r| r.wear_rates_m3_s.cage_total * mm3_h),
         ],
+        &[],
     )?;
     plot(
         "wear_depth_vs_wear_time.png",
@@ -523,6 +566,7 @@ pub fn epoch_plots(dir: &Path, records: &[EpochRecord]) -> Result<Vec<PathBuf>, 
             curve("pocket", &|r| r.max_pocket_depth_m * 1e6),
             curve("land", &|r| r.max_land_depth_m * 1e6),
         ],
+        &[],
     )?;
     plot(
         "stability_vs_wear_time.png",
@@ -534,6 +578,7 @@ pub fn epoch_plots(dir: &Path, records: &[EpochRecord]) -> Result<Vec<PathBuf>, 
                 r.stability.orbit_radius_std_m / r.stability.orbit_radius_mean_m
             }),
         ],
+        &markers,
     )?;
     plot(
         "collision_forces_vs_wear_time.png",
@@ -543,6 +588,7 @@ pub fn epoch_plots(dir: &Path, records: &[EpochRecord]) -> Result<Vec<PathBuf>, 
             curve("mean", &|r| r.stability.pocket_force_mean_n),
             curve("peak", &|r| r.stability.pocket_force_peak_n),
         ],
+        &markers,
     )?;
     Ok(written)
 }
@@ -583,7 +629,7 @@ mod tests {
                 .map(|k| (k as f64 * 0.1, (k as f64 * 0.1).sin()))
                 .collect(),
         }];
-        line_plot(&path, "a sine", "t, s", "y", &series, 0.0).unwrap();
+        line_plot(&path, "a sine", "t, s", "y", &series, 0.0, &[]).unwrap();
         let bytes = std::fs::read(&path).unwrap();
         assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
         // IHDR: width and height, big-endian, at bytes 16..24.

@@ -6,7 +6,7 @@ use super::frames::{Frame, FrameMaker};
 use super::mcap::McapFile;
 use super::plots;
 use super::rerun::{EpochDone, RerunFile};
-use crate::cosim::{EpochRecord, Progress};
+use crate::cosim::{EpochRecord, Onset, Progress};
 use crate::dynamics::observe::{Sample, Sink};
 use crate::geometry::at_speed::RestSurfaces;
 use crate::model::Model;
@@ -190,21 +190,30 @@ impl Recorder {
                 surfaces: &progress.surfaces,
                 pocket_depths: &progress.pocket_depths,
                 land_depths: &progress.land_depths,
+                onset: progress
+                    .instability_onset
+                    .as_ref()
+                    .filter(|o| o.epoch == r.epoch),
             })?;
         }
         Ok(())
     }
 
     /// Close the files; with `records` (a wear run), draw the last epoch's fast-loop plots and
-    /// the plots against wear time. Returns every file and folder written.
-    pub fn finish(mut self, records: &[EpochRecord]) -> Result<Vec<PathBuf>, RecordError> {
+    /// the plots against wear time (with the instability `onset` marked). Returns every file
+    /// and folder written.
+    pub fn finish(
+        mut self,
+        records: &[EpochRecord],
+        onset: Option<&Onset>,
+    ) -> Result<Vec<PathBuf>, RecordError> {
         self.check()?;
         self.send_pending()?;
         if !records.is_empty() && self.plots {
             if self.run.epoch > 0 && !self.history.is_empty() && self.plotted_first {
                 self.plot_run()?;
             }
-            let files = plots::epoch_plots(&self.dir.join("plots").join("wear"), records)?;
+            let files = plots::epoch_plots(&self.dir.join("plots").join("wear"), records, onset)?;
             self.written.extend(files);
         }
         if let Some(m) = self.mcap.take() {

@@ -34,7 +34,7 @@
 
 use super::frames::{BallMessage, Frame, WearRateSet};
 use super::rerun_blueprint::{self as blueprint, Eye, Layout};
-use crate::cosim::EpochRecord;
+use crate::cosim::{EpochRecord, Onset};
 use crate::geometry::at_speed::RestSurfaces;
 use crate::geometry::generate::pocket_to_cage;
 use crate::geometry::mesh::Mesh;
@@ -135,6 +135,8 @@ pub struct EpochDone<'a> {
     pub surfaces: &'a RestSurfaces,
     pub pocket_depths: &'a [Vec<f64>],
     pub land_depths: &'a [f64],
+    /// The instability onset, when this epoch is where it fired.
+    pub onset: Option<&'a Onset>,
 }
 
 impl RerunFile {
@@ -650,6 +652,19 @@ impl RerunFile {
                     .map_or(String::new(), |g| format!(", regime {g}")),
             )),
         )?;
+        if let Some(o) = e.onset {
+            self.log(
+                "/epochs/log",
+                &rerun::TextLog::new(format!(
+                    "instability onset at epoch {} ({:.4} h, pocket clearance {:.4} mm): {}",
+                    o.epoch,
+                    o.hours,
+                    o.pocket_clearance_m * 1e3,
+                    o.reason
+                ))
+                .with_level(rerun::TextLogLevel::WARN),
+            )?;
+        }
         for (plot, series, value) in epoch_scalars(r).into_iter().filter(|s| !at_end(s.0)) {
             self.log(
                 &format!("/epochs/{plot}/{series}"),
