@@ -40,7 +40,7 @@
 //! | interfaces | [`interfaces`] | one module per contact interface (`ball_race`, `ball_pocket`, `cage_land`): contact geometry -> law -> forces, moments, power, wear severity; the shared kinematics (`motion`) |
 //! | start | [`quasi_static`] | Jones-Harris equilibrium of balls and inner ring, the fast loop's starting state |
 //! | fast loop | [`dynamics`] | the state (`state`), the right-hand side stage by stage (`equations`), the integrator, the run loop, and what it hands its observers (`observe`) |
-//! | observers | [`wear`], [`stability`] | time-averaged wear rates and their convergence (`wear::rates`), wear maps on the meshes (`wear::map`); the cage's stability metrics and verdict |
+//! | observers | [`wear`], [`stability`] | time-averaged wear rates and their convergence (`wear::rates`), wear maps on the meshes (`wear::map`); the cage's stability metrics, regime and verdict (`stability::regime`), and its force balance in the whirl's frame with the pocket forces' and orbital speeds' patterns round the load (`stability::force_balance`) |
 //! | a run | [`observed`] | a fast-loop run with every standard observer (`run_observed`), the summary statistics, the typed `summary.json` of `dynamics` |
 //! | slow loop | [`cosim`] | wear epochs over the duty cycle, material removal, clearances, life, instability onset, checkpoints |
 //! | writers | [`output`] | `run.mcap`, `run.rrd`, PNG plots, progress bars: they only read the records |

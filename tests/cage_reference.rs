@@ -305,3 +305,65 @@ fn mesh_files_load_and_bad_ones_are_rejected() {
     );
     std::fs::remove_dir_all(&tmp).ok();
 }
+
+/// The regime classifier and the force balance on real runs of the reference bearing, 150
+/// shaft revolutions each (the first 20 a transient): the study's 500 N rotating radial load
+/// (load-locked whirl), 100 N (ball-set whirl, the study's regime) and 500 N not rotating
+/// (parked). In each, the time-mean force balance in the whirl's frame closes to 2 % of the
+/// larger of the centripetal force `m e W^2` and the land's force (Newton's law for a steady
+/// orbit: the contacts' radial sum is `-m e W^2`, their tangential sum 0; the runs close to
+/// 0.2 %); the rotating-load cases'
+/// whirl direction stays put in the load's frame only when locked (coherence above 0.9
+/// against below 0.2); and the quasi-static prediction of the ball's excursion over its pocket
+/// play lies on the side of 1 that the regime says (`src/stability/cage-regimes.md`).
+#[test]
+fn real_runs_get_their_regimes_and_balance_their_forces() {
+    use cagewear::stability::regime::Regime;
+    let cases = [
+        (vec![], Regime::LoadLockedWhirl),
+        (vec!["operating.radial_load_n=100"], Regime::BallSetWhirl),
+        (
+            vec!["operating.radial_load_rotates_with_shaft=false"],
+            Regime::Parked,
+        ),
+    ];
+    for (overrides, expected) in cases {
+        let mut settings = vec!["run.transient_revolutions=20"];
+        settings.extend(&overrides);
+        let m = model(&settings);
+        let setup = Setup::new(&m, &m.operating).unwrap();
+        let observed = cagewear::observed::run_observed(
+            &m,
+            &setup,
+            &setup.start,
+            150.0,
+            &mut Fanout { sinks: vec![] },
+        );
+        observed.outcome.as_ref().unwrap();
+        let s = observed.stability.stability();
+        let b = observed.force_balance.balance();
+        let name = format!("{overrides:?}");
+        assert_eq!(s.regime, expected, "{name}: {}", s.criterion);
+        let c = b.centripetal_n;
+        let scale = c.max(b.land_radial_n.abs());
+        assert!(scale > 1.0, "{name}: {b:?}");
+        let radial = b.land_radial_n + b.pockets_radial_n + c;
+        let tangential = b.land_tangential_n + b.pockets_tangential_n;
+        assert!(
+            radial.abs() < 0.02 * scale && tangential.abs() < 0.02 * scale,
+            "{name}: radial {radial:.3} N, tangential {tangential:.3} N of {scale:.3} N"
+        );
+        let predicted = b.kinematic_ball_excursion_over_pocket_play;
+        match expected {
+            Regime::LoadLockedWhirl => {
+                assert!(b.whirl_load_coherence > 0.9, "{name}: {b:?}");
+                assert!(predicted > 1.0, "{name}: {predicted}");
+            }
+            Regime::BallSetWhirl => {
+                assert!(b.whirl_load_coherence < 0.2, "{name}: {b:?}");
+                assert!(predicted < 1.0, "{name}: {predicted}");
+            }
+            _ => {}
+        }
+    }
+}
