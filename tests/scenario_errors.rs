@@ -293,6 +293,10 @@ fn bad_overrides_are_rejected_with_status_2() {
             ],
         ),
         (&["--set", "=3"], &["dotted key path"]),
+        (
+            &["--set", "output.plot_window_revolutions=0"],
+            &["output.plot_window_revolutions = 0"],
+        ),
     ];
     for (extra, expected) in cases {
         let mut args = vec!["check", r];
@@ -321,10 +325,11 @@ fn overrides_change_the_resolved_scenario() {
 }
 
 #[test]
-fn both_reference_scenarios_check_clean() {
+fn shipped_scenarios_check_clean() {
     for file in [
         "scenarios/reference.toml",
         "scenarios/reference-low-friction.toml",
+        "scenarios/light-radial-load.toml",
     ] {
         let (status, stdout, stderr) = cagewear(&["check", repo(file).to_str().unwrap()]);
         assert_eq!(status, 0, "{file}: {stderr}");

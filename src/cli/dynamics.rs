@@ -63,6 +63,7 @@ pub fn dynamics(
     recorder.begin_run(recorder::RunInfo {
         epoch: 0,
         transient_end: run.transient_revolutions * period,
+        period,
         land_clearance_radial: 0.5 * setup.land_clearance,
     });
     let mut bars = Bars::new(quiet, None);

@@ -150,6 +150,7 @@ impl cagewear::cosim::Observer for RunObserver<'_> {
         self.recorder.begin_run(recorder::RunInfo {
             epoch,
             transient_end: self.model.run.transient_revolutions * period,
+            period,
             land_clearance_radial: 0.5 * setup.land_clearance,
         });
         self.bars.begin_run(

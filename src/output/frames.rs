@@ -47,7 +47,12 @@ pub struct CageMessage {
 /// Every pocket's contact with its ball, pocket `j` at index `j`.
 #[derive(Debug, Clone, Serialize, JsonSchema)]
 pub struct PocketsMessage {
+    /// At the sample time.
     pub force_n: Vec<f64>,
+    /// The largest since the previous recorded frame, over every accepted integration step:
+    /// pocket impacts last a few microseconds, far less than a sample interval, so most of
+    /// them fall between samples and show only here.
+    pub peak_force_n: Vec<f64>,
     pub friction_power_w: Vec<f64>,
 }
 
@@ -125,7 +130,9 @@ impl FrameMaker {
         }
     }
 
-    pub fn frame(&mut self, s: &Sample) -> Frame {
+    /// The frame of sample `s`; `peaks` each pocket's largest force over the integration
+    /// steps since the previous frame (pockets it does not cover count the sample's force).
+    pub fn frame(&mut self, s: &Sample, peaks: &[f64]) -> Frame {
         let balls = s
             .balls
             .iter()
@@ -164,6 +171,12 @@ impl FrameMaker {
         };
         let pockets = PocketsMessage {
             force_n: s.balls.iter().map(|b| b.pocket_load).collect(),
+            peak_force_n: s
+                .balls
+                .iter()
+                .enumerate()
+                .map(|(j, b)| b.pocket_load.max(peaks.get(j).copied().unwrap_or(0.0)))
+                .collect(),
             friction_power_w: s.balls.iter().map(|b| b.pocket_power).collect(),
         };
         let land = LandMessage {
@@ -263,15 +276,18 @@ mod tests {
                 k * t,
             )
         };
-        let first = maker.frame(&at(0.0));
+        let first = maker.frame(&at(0.0), &[]);
         assert!(first.wear_rates.time_averaged.is_none());
         assert_eq!(first.time_s, 10.0);
         assert!((first.cage.whirl_speed_rad_s - v / r).abs() < 1e-12 * v / r);
         assert!((first.cage.orbit_radius_m - r).abs() < 1e-12 * r);
         assert!((first.cage.orbit_angle_rad - angle).abs() < 1e-12);
         assert_eq!(first.power.total_w, 7.0);
-        maker.frame(&at(0.5));
-        let later = maker.frame(&at(1.25));
+        // A pocket's peak between frames (from the steps) shows beside its sampled force.
+        let peaked = maker.frame(&at(0.5), &[12.0]);
+        assert_eq!(peaked.pockets.force_n, vec![0.0]);
+        assert_eq!(peaked.pockets.peak_force_n, vec![12.0]);
+        let later = maker.frame(&at(1.25), &[]);
         assert_eq!(later.epoch, 2);
         assert!((later.wear_rates.instantaneous.pockets_m3_s[0] - k).abs() < 1e-12 * k);
         let averaged = later.wear_rates.time_averaged.expect("after the transient");

@@ -97,17 +97,41 @@ pub struct Marker {
     pub label: String,
 }
 
-/// A line plot of `series`, each legend entry "label: mean m, sd s" over the points with
-/// `x >= stats_from`, and a black vertical line at each of `markers`.
+/// Which part of the series a line plot draws and its legend sums up.
+pub struct Span<'a> {
+    /// The legend's mean and standard deviation are over the points with `x >= stats_from`.
+    pub stats_from: f64,
+    /// Only `[from, to]` of x is drawn (the statistics still cover every point from
+    /// `stats_from`); `None` draws everything.
+    pub window: Option<(f64, f64)>,
+    /// A black vertical line at each.
+    pub markers: &'a [Marker],
+}
+
+impl Span<'_> {
+    /// Everything drawn, statistics over every point from `stats_from`.
+    pub fn from(stats_from: f64) -> Span<'static> {
+        Span {
+            stats_from,
+            window: None,
+            markers: &[],
+        }
+    }
+}
+
+/// A line plot of `series`, each legend entry "label: mean m, sd s" over the points `span`
+/// says, drawn over its window, with its markers. A quantity that is nowhere negative (a
+/// load, a force) keeps its axis at or above zero.
 pub fn line_plot(
     path: &Path,
     title: &str,
     x_label: &str,
     y_label: &str,
     series: &[Series],
-    stats_from: f64,
-    markers: &[Marker],
+    span: &Span<'_>,
 ) -> Result<(), PlotError> {
+    let stats_from = span.stats_from;
+    let shown = |p: &&(f64, f64)| span.window.is_none_or(|(a, b)| p.0 >= a && p.0 <= b);
     register_font();
     let err = |e: &dyn std::fmt::Display| PlotError {
         path: path.display().to_string(),
@@ -118,6 +142,7 @@ pub fn line_plot(
             .iter()
             .flat_map(|s| s.points.iter())
             .filter(|p| p.0.is_finite() && p.1.is_finite())
+            .filter(shown)
     };
     let (x0, x1) = points().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
         (a.min(p.0), b.max(p.0))
@@ -141,7 +166,9 @@ pub fn line_plot(
     } else {
         widen(x0, x1)
     };
+    let never_negative = y0 >= 0.0;
     let (y0, y1) = widen(y0, y1);
+    let y0 = if never_negative { y0.max(0.0) } else { y0 };
     // Headroom for the legend in the upper right.
     let y1 = y1 + 0.3 * (y1 - y0);
     let root = BitMapBackend::new(path, (1200, 700)).into_drawing_area();
@@ -168,7 +195,7 @@ pub fn line_plot(
         let (mean, sd) = mean_std(s.points.iter().filter(|p| p.0 >= stats_from).map(|p| p.1));
         chart
             .draw_series(LineSeries::new(
-                s.points.iter().copied(),
+                s.points.iter().filter(shown).copied(),
                 colour.stroke_width(2),
             ))
             .map_err(|e| err(&e))?
@@ -180,7 +207,7 @@ pub fn line_plot(
             ))
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], colour.stroke_width(3)));
     }
-    for m in markers.iter().filter(|m| m.x.is_finite()) {
+    for m in span.markers.iter().filter(|m| m.x.is_finite()) {
         chart
             .draw_series(LineSeries::new(
                 [(m.x, y0), (m.x, y1)],
@@ -272,11 +299,16 @@ fn orbit_plot(
 }
 
 /// The fast loop's plots of one run, into `dir`; returns the files written. `stats_from` is
-/// the end of the start-up transient (s, the frames' clock); `balls` the balls to show.
+/// the end of the start-up transient (s, the frames' clock), `period` the shaft's (s). The
+/// time histories show the run's last `window_revolutions` and give the mean and standard
+/// deviation over the whole run after the transient; the time-averaged wear rates and the
+/// orbit show the whole run.
 pub fn fast_loop_plots(
     dir: &Path,
     frames: &[Frame],
     stats_from: f64,
+    period: f64,
+    window_revolutions: f64,
     land_clearance_radial: f64,
 ) -> Result<Vec<PathBuf>, PlotError> {
     std::fs::create_dir_all(dir).map_err(|e| PlotError {
@@ -308,14 +340,38 @@ pub fn fast_loop_plots(
                 .collect::<Vec<_>>()
         };
     let x = "simulated time, ms";
+    let end = frames.last().map_or(0.0, |f| f.time_s);
+    let from = (end - window_revolutions * period).max(first.time_s);
+    let window = Span {
+        stats_from: 1e3 * stats_from,
+        window: Some((1e3 * from, 1e3 * end)),
+        markers: &[],
+    };
+    let whole = Span::from(1e3 * stats_from);
+    // "last 5 of 60 rev": where the window sits in the run (the legend's statistics are over
+    // the whole run after the transient).
+    let revolutions = |t: f64| format!("{}", figure((t / period * 10.0).round() / 10.0));
+    let last = format!(
+        "last {} of {} rev",
+        revolutions(end - from),
+        revolutions(end - first.time_s)
+    );
     let mut written = Vec::new();
-    let mut plot =
-        |name: &str, title: &str, y: &str, series: Vec<Series>| -> Result<(), PlotError> {
-            let path = dir.join(name);
-            line_plot(&path, title, x, y, &series, 1e3 * stats_from, &[])?;
-            written.push(path);
-            Ok(())
+    let mut plot = |name: &str,
+                    title: &str,
+                    y: &str,
+                    series: Vec<Series>,
+                    span: &Span<'_>|
+     -> Result<(), PlotError> {
+        let path = dir.join(name);
+        let title = match span.window {
+            Some(_) => format!("{title} ({last}; legend: whole run)"),
+            None => title.to_string(),
         };
+        line_plot(&path, &title, x, y, &series, span)?;
+        written.push(path);
+        Ok(())
+    };
     plot(
         "ball_race_loads.png",
         "Ball/race contact loads",
@@ -323,6 +379,7 @@ pub fn fast_loop_plots(
         per_ball("load", &|f, j| f.balls[j].inner_load_n, &|f, j| {
             f.balls[j].outer_load_n
         }),
+        &window,
     )?;
     plot(
         "contact_angles.png",
@@ -333,6 +390,7 @@ pub fn fast_loop_plots(
             &|f, j| f.balls[j].inner_contact_angle_deg,
             &|f, j| f.balls[j].outer_contact_angle_deg,
         ),
+        &window,
     )?;
     plot(
         "slip_speeds.png",
@@ -341,23 +399,26 @@ pub fn fast_loop_plots(
         per_ball("slip", &|f, j| f.balls[j].inner_slip_speed_m_s, &|f, j| {
             f.balls[j].outer_slip_speed_m_s
         }),
+        &window,
     )?;
     plot(
         "pocket_forces.png",
-        "Ball/pocket collision forces",
+        "Ball/pocket forces, peak between samples",
         "force, N",
         vec![
-            curve("pocket 0".into(), &|f| f.pockets.force_n[0]),
+            curve("pocket 0".into(), &|f| f.pockets.peak_force_n[0]),
             curve("largest over pockets".into(), &|f| {
-                f.pockets.force_n.iter().cloned().fold(0.0, f64::max)
+                f.pockets.peak_force_n.iter().cloned().fold(0.0, f64::max)
             }),
         ],
+        &window,
     )?;
     plot(
         "land_force.png",
         "Cage/guide land contact force",
         "force, N",
         vec![curve("land".into(), &|f| f.land.force_n)],
+        &window,
     )?;
     plot(
         "cage_speed_and_whirl.png",
@@ -367,6 +428,7 @@ pub fn fast_loop_plots(
             curve("cage speed".into(), &|f| f.cage.speed_rad_s),
             curve("whirl speed".into(), &|f| f.cage.whirl_speed_rad_s),
         ],
+        &window,
     )?;
     plot(
         "power_loss.png",
@@ -378,6 +440,7 @@ pub fn fast_loop_plots(
             curve("cage/land".into(), &|f| f.power.cage_land_w),
             curve("total".into(), &|f| f.power.total_w),
         ],
+        &window,
     )?;
     let averaged: Vec<&Frame> = frames
         .iter()
@@ -407,6 +470,7 @@ pub fn fast_loop_plots(
             rate_curve("pockets (sum)", &|w| w.pockets_m3_s.iter().sum()),
             rate_curve("cage land", &|w| w.cage_land_m3_s),
         ],
+        &whole,
     )?;
     let path = dir.join("cage_orbit.png");
     orbit_plot(&path, frames, stats_from, land_clearance_radial)?;
@@ -458,8 +522,7 @@ pub fn force_pattern_plots(
                 1.0,
             ),
         ],
-        0.0,
-        &[],
+        &Span::from(0.0),
     )?;
     let speed = dir.join("ball_orbital_speed_pattern.png");
     line_plot(
@@ -489,8 +552,7 @@ pub fn force_pattern_plots(
                 },
             },
         ],
-        0.0,
-        &[],
+        &Span::from(0.0),
     )?;
     Ok(vec![drive, speed])
 }
@@ -530,7 +592,12 @@ pub fn epoch_plots(
                     markers: &[Marker]|
      -> Result<(), PlotError> {
         let path = dir.join(name);
-        line_plot(&path, title, x, y, &series, f64::NEG_INFINITY, markers)?;
+        let span = Span {
+            stats_from: f64::NEG_INFINITY,
+            window: None,
+            markers,
+        };
+        line_plot(&path, title, x, y, &series, &span)?;
         written.push(path);
         Ok(())
     };
@@ -629,7 +696,7 @@ mod tests {
                 .map(|k| (k as f64 * 0.1, (k as f64 * 0.1).sin()))
                 .collect(),
         }];
-        line_plot(&path, "a sine", "t, s", "y", &series, 0.0, &[]).unwrap();
+        line_plot(&path, "a sine", "t, s", "y", &series, &Span::from(0.0)).unwrap();
         let bytes = std::fs::read(&path).unwrap();
         assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
         // IHDR: width and height, big-endian, at bytes 16..24.

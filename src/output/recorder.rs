@@ -7,7 +7,7 @@ use super::mcap::McapFile;
 use super::plots;
 use super::rerun::{EpochDone, RerunFile};
 use crate::cosim::{EpochRecord, Onset, Progress};
-use crate::dynamics::observe::{Sample, Sink};
+use crate::dynamics::observe::{Sample, Sink, StepEvent};
 use crate::geometry::at_speed::RestSurfaces;
 use crate::model::Model;
 use std::path::{Path, PathBuf};
@@ -34,6 +34,8 @@ pub struct RunInfo {
     pub epoch: u32,
     /// End of its start-up transient, s, on the run's own clock (which starts at zero).
     pub transient_end: f64,
+    /// Shaft period, s (the plots' window is a number of revolutions).
+    pub period: f64,
     /// Radial operating land clearance, m (the bound of the cage orbit plot).
     pub land_clearance_radial: f64,
 }
@@ -43,6 +45,10 @@ pub struct Recorder {
     mcap: Option<McapFile>,
     rerun: Option<RerunFile>,
     plots: bool,
+    /// `output.plot_window_revolutions`.
+    plot_window_revolutions: f64,
+    /// Each pocket's largest force over the steps since the last recorded frame, N.
+    pocket_peaks: Vec<f64>,
     /// Record every n-th sample (`output.record_every_nth_sample`); samples seen this run.
     every: u64,
     seen: u64,
@@ -125,6 +131,7 @@ impl Recorder {
         let run = RunInfo {
             epoch: 0,
             transient_end: 0.0,
+            period: 0.0,
             land_clearance_radial: 0.0,
         };
         Ok(Self {
@@ -132,6 +139,8 @@ impl Recorder {
             mcap,
             rerun,
             plots: o.plots,
+            plot_window_revolutions: o.plot_window_revolutions,
+            pocket_peaks: Vec::new(),
             every: u64::from(o.record_every_nth_sample.max(1)),
             seen: 0,
             maker: FrameMaker::new(0, time_offset, 0.0),
@@ -249,6 +258,8 @@ impl Recorder {
             &dir,
             &self.history,
             self.run_offset + self.run.transient_end,
+            self.run.period,
+            self.plot_window_revolutions,
             self.run.land_clearance_radial,
         )?;
         self.written.push(dir);
@@ -278,9 +289,23 @@ impl Sink for Recorder {
         if self.failed.is_some() || (self.seen - 1) % self.every != 0 {
             return;
         }
-        let frame = self.maker.frame(sample);
+        let frame = self.maker.frame(sample, &self.pocket_peaks);
+        self.pocket_peaks.iter_mut().for_each(|p| *p = 0.0);
         if let Err(e) = self.record_frame(frame) {
             self.failed = Some(e);
+        }
+    }
+
+    /// Every step (the contact evaluation it needs is made once for all the observers that
+    /// ask, and the stability observer always does): the pockets' peak forces between frames.
+    fn wants_steps(&self) -> bool {
+        true
+    }
+
+    fn accepted_step(&mut self, event: &StepEvent<'_>) {
+        self.pocket_peaks.resize(event.pockets.len(), 0.0);
+        for (peak, pocket) in self.pocket_peaks.iter_mut().zip(event.pockets) {
+            *peak = peak.max(pocket.load);
         }
     }
 }

@@ -558,18 +558,24 @@ impl RerunFile {
         }
         send(
             "/plots/pockets/all",
-            scalars(self.balls, &|f| f.pockets.force_n.clone()),
+            scalars(self.balls, &|f| f.pockets.peak_force_n.clone()),
         )?;
         for j in [0, opposite] {
             send(
                 &format!("/plots/pockets/pocket_{j:02}"),
-                scalars(1, &|f| vec![f.pockets.force_n[j]]),
+                scalars(1, &|f| vec![f.pockets.peak_force_n[j]]),
             )?;
         }
         send(
             "/plots/pockets/largest",
             scalars(1, &|f| {
-                vec![f.pockets.force_n.iter().cloned().fold(f64::MIN, f64::max)]
+                vec![
+                    f.pockets
+                        .peak_force_n
+                        .iter()
+                        .cloned()
+                        .fold(f64::MIN, f64::max),
+                ]
             }),
         )?;
         send(

@@ -487,6 +487,10 @@ pub struct Output {
     pub mcap: bool,
     pub rerun: bool,
     pub plots: bool,
+    /// The fast loop's time-history plots show the run's last this many shaft revolutions
+    /// (where a load cycle or a collision can be seen); their legends give the mean and
+    /// standard deviation over the whole run after the transient.
+    pub plot_window_revolutions: f64,
 }
 
 impl Default for Output {
@@ -497,6 +501,7 @@ impl Default for Output {
             mcap: true,
             rerun: true,
             plots: true,
+            plot_window_revolutions: 5.0,
         }
     }
 }

@@ -677,6 +677,10 @@ fn check_numerics(c: &mut Checker<'_>, s: &Scenario) {
         1,
         10_000,
     );
+    c.positive(
+        "output.plot_window_revolutions",
+        s.output.plot_window_revolutions,
+    );
 }
 
 fn check_cosim(c: &mut Checker<'_>, s: &Scenario) {
