@@ -95,10 +95,14 @@ pub fn run(
             "cage life: {:.4} h, by the {}{}",
             l.hours,
             l.criterion,
-            if l.extrapolated {
-                " (extrapolated from the last epoch's rates)"
-            } else {
-                " (reached)"
+            match (l.extrapolated, l.trend_epochs, l.hours_low) {
+                (true, Some(n), Some(low)) => format!(
+                    " (extrapolated from its trend over the last {n} epochs; 95 %: {low:.4} to {} h)",
+                    l.hours_high
+                        .map_or("unbounded".to_string(), |h| format!("{h:.4}"))
+                ),
+                (true, _, _) => " (extrapolated)".to_string(),
+                _ => " (reached)".to_string(),
             }
         ),
         None => say!("cage life: no life criterion reached or extrapolable"),

@@ -10,8 +10,9 @@
 //! operating point changes). Ball and race wear are tracked as volumes.
 //!
 //! **Life**: the first criterion of `[cosim.life]` reached (its time interpolated linearly
-//! within the epoch that crossed it); when the duty cycle (or `max_epochs`) ends first, the
-//! criteria are extrapolated from the last epoch's rates, and the summary says so.
+//! within the epoch that crossed it); when the duty cycle (or `max_epochs`) ends first, each
+//! criterion is extrapolated from its trend over the recent epochs ([`life`]), with a 95 %
+//! interval, and the summary says so.
 //! **Instability onset**: the first epoch whose cage verdict is unstable after a stable one,
 //! or whose mean pocket collision force exceeds `collision_force_growth_factor` times the
 //! first epoch's ([`crate::stability`] documents the verdict).
@@ -20,6 +21,7 @@
 //! epoch as OBJ, and `DIR/summary.json`. `--resume DIR` goes on from the last complete epoch;
 //! a run killed at any moment loses at most the epoch in progress.
 
+pub mod life;
 pub mod measure;
 pub mod removal;
 
@@ -147,6 +149,14 @@ pub struct Life {
     pub criterion: String,
     pub hours: f64,
     pub extrapolated: bool,
+    /// When extrapolated: the epochs the trend was fitted over, and the 95 % interval of the
+    /// crossing from the trend's slope (`hours_high` null when the slope's band reaches zero).
+    #[serde(default)]
+    pub trend_epochs: Option<usize>,
+    #[serde(default)]
+    pub hours_low: Option<f64>,
+    #[serde(default)]
+    pub hours_high: Option<f64>,
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
@@ -693,81 +703,61 @@ fn check_life(model: &Model, progress: &mut Progress) {
             criterion,
             hours,
             extrapolated: false,
+            trend_epochs: None,
+            hours_low: None,
+            hours_high: None,
         });
         progress.finished = true;
     }
 }
 
-/// The duty cycle (or the epoch limit) ended before any criterion: extrapolate each from the
-/// last epoch's rates of change.
+/// The duty cycle (or the epoch limit) ended before any criterion: extrapolate each from its
+/// trend over the recent epochs ([`life`]), the earliest crossing the life, with its 95 %
+/// interval.
 fn finish_extrapolated(model: &Model, progress: &mut Progress) {
     progress.finished = true;
-    let life = &model.cosim.life;
-    let n = progress.records.len();
-    if n == 0 {
-        return;
+    let limits = &model.cosim.life;
+    let recent = &progress.records[life::recent(progress.records.len())];
+    // Each criterion: its quantity per epoch (rising towards the limit) and the limit.
+    let depth = |r: &EpochRecord| r.max_pocket_depth_m.max(r.max_land_depth_m);
+    let mut criteria: Vec<(&str, Vec<(f64, f64)>, f64)> = Vec::new();
+    if let Some(limit) = limits.pocket_clearance_limit_mm {
+        // Measured at each epoch's start, before its removal.
+        let points = recent
+            .iter()
+            .map(|r| (r.start_hours, r.pocket_clearance_max_m));
+        criteria.push(("pocket clearance limit", points.collect(), limit * 1e-3));
     }
-    let last = &progress.records[n - 1];
-    let span = (last.end_hours - last.start_hours).max(f64::MIN_POSITIVE);
-    let mut candidates: Vec<(String, f64)> = Vec::new();
-    let depth_now = last.max_pocket_depth_m.max(last.max_land_depth_m);
-    let depth_before = if n > 1 {
-        progress.records[n - 2]
-            .max_pocket_depth_m
-            .max(progress.records[n - 2].max_land_depth_m)
-    } else {
-        0.0
-    };
-    let mut extrapolate = |name: &str, now: f64, per_hour: f64, limit: f64| {
-        if per_hour > 0.0 && limit > now {
-            candidates.push((name.to_string(), progress.hours + (limit - now) / per_hour));
-        }
-    };
-    if let Some(limit) = life.max_wear_depth_mm {
-        extrapolate(
-            "maximum wear depth",
-            depth_now,
-            (depth_now - depth_before) / span,
-            limit * 1e-3,
-        );
+    if let Some(limit) = limits.max_wear_depth_mm {
+        let points = recent.iter().map(|r| (r.end_hours, depth(r)));
+        criteria.push(("maximum wear depth", points.collect(), limit * 1e-3));
     }
-    if let Some(limit) = life.lubricant_volume_budget_mm3 {
-        extrapolate(
-            "lubricant volume budget",
-            progress.cage_worn_volume_m3,
-            last.wear_rates_m3_s.cage_total * HOUR,
-            limit * 1e-9,
-        );
+    if let Some(limit) = limits.lubricant_volume_budget_mm3 {
+        let points = recent.iter().map(|r| (r.end_hours, r.cage_worn_volume_m3));
+        criteria.push(("lubricant volume budget", points.collect(), limit * 1e-9));
     }
-    if let (Some(limit), true) = (life.min_wall_thickness_mm, n > 1) {
-        let before = &progress.records[n - 2];
-        let per_hour = (before.min_wall_thickness_m - last.min_wall_thickness_m) / span;
-        extrapolate(
-            "minimum wall thickness",
-            -last.min_wall_thickness_m,
-            per_hour,
-            -limit * 1e-3,
-        );
+    if let Some(limit) = limits.min_wall_thickness_mm {
+        // A thinning wall: the negated thickness rises towards the negated limit.
+        let points = recent
+            .iter()
+            .map(|r| (r.end_hours, -r.min_wall_thickness_m));
+        criteria.push(("minimum wall thickness", points.collect(), -limit * 1e-3));
     }
-    if let (Some(limit), true) = (life.pocket_clearance_limit_mm, n > 1) {
-        let before = &progress.records[n - 2];
-        let per_hour = (last.pocket_clearance_max_m - before.pocket_clearance_max_m)
-            / (last.start_hours - before.start_hours).max(f64::MIN_POSITIVE);
-        extrapolate(
-            "pocket clearance limit",
-            last.pocket_clearance_max_m,
-            per_hour,
-            limit * 1e-3,
-        );
-    }
-    progress.life = candidates
+    progress.life = criteria
         .into_iter()
-        .min_by(|a, b| a.1.total_cmp(&b.1))
-        .map(|(criterion, hours)| Life {
-            criterion,
-            hours,
-            extrapolated: true,
-        });
+        .filter_map(|(name, points, limit)| {
+            let trend = life::trend(&points)?;
+            let (hours, low, high) = life::crossing(&trend, limit)?;
+            Some(Life {
+                criterion: name.to_string(),
+                hours,
+                extrapolated: true,
+                trend_epochs: Some(trend.points),
+                hours_low: Some(low),
+                hours_high: high,
+            })
+        })
+        .min_by(|a, b| a.hours.total_cmp(&b.hours));
 }
 
 /// Write the checkpoint (atomically), this epoch's worn meshes and the summary.
