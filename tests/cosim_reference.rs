@@ -222,3 +222,50 @@ fn zero_wear_coefficient_leaves_the_geometry_unchanged() {
     }
     std::fs::remove_dir_all(&out).ok();
 }
+
+/// The slow step converges: the reference run to its life (16-revolution epochs, recordings
+/// off, the hottest vertex allowed half the clearance a step so that the criterion rule sets
+/// the step) with `cosim.max_criterion_fraction_per_step` halved from 0.05 to 0.025 reaches
+/// the life it reads (not extrapolated) within 2 % of the other (measured here: 1.32 and
+/// 1.34 h, 1.6 %; from 0.1 to 0.05 it moved 6.3 %: the error falls with the step).
+#[test]
+fn life_converges_as_the_slow_step_is_halved() {
+    let life = |fraction: &str| {
+        let out = std::env::temp_dir().join(format!(
+            "cagewear-cosim-step-{fraction}-{}",
+            std::process::id()
+        ));
+        std::fs::remove_dir_all(&out).ok();
+        let set = format!("cosim.max_criterion_fraction_per_step={fraction}");
+        let extra = [
+            "--set",
+            "cosim.max_epochs=300",
+            "--set",
+            "output.mcap=false",
+            "--set",
+            "output.rerun=false",
+            "--set",
+            "output.plots=false",
+            "--set",
+            "cosim.max_depth_fraction_of_clearance=0.5",
+            "--set",
+            &set,
+        ];
+        // The overrides apply in order: this max_epochs replaces SHORT's 3.
+        let status = Command::new(env!("CARGO_BIN_EXE_cagewear"))
+            .args(args(&out, &extra))
+            .stdout(Stdio::null())
+            .status()
+            .unwrap();
+        assert!(status.success(), "{fraction}");
+        let s = summary(&out);
+        std::fs::remove_dir_all(&out).ok();
+        assert_eq!(s["life"]["extrapolated"], false, "{fraction}: {}", s["life"]);
+        s["life"]["hours"].as_f64().unwrap()
+    };
+    let (coarse, fine) = (life("0.05"), life("0.025"));
+    assert!(
+        (coarse - fine).abs() < 0.02 * fine,
+        "life {coarse} h at 0.05, {fine} h at 0.025"
+    );
+}

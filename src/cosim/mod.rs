@@ -315,7 +315,14 @@ pub fn run(
         let clearances = Clearances::measure(model, &progress.surfaces);
         let depth_rates = DepthRates::new(&progress.surfaces, fast.maps.map());
         let segment_left = (segment.duration_h - progress.segment_hours) * HOUR;
-        let dt = slow_step(model, &depth_rates, &clearances, segment_left);
+        let dt = slow_step(
+            model,
+            &progress,
+            &depth_rates,
+            &clearances,
+            fast.rates.cage_total,
+            segment_left,
+        );
         let start_hours = progress.hours;
         remove(
             model,
@@ -474,8 +481,18 @@ fn fastest(values: &[f64]) -> f64 {
 
 /// The slow step, s: the rest of the segment, shortened so that no vertex wears deeper than
 /// `max_depth_fraction_of_clearance` of its clearance (pocket vertices of the mean pocket
-/// clearance, land vertices of the land clearance).
-fn slow_step(model: &Model, rates: &DepthRates, clearances: &Clearances, segment_left: f64) -> f64 {
+/// clearance, land vertices of the land clearance: the hot-spot bound), and then so that no
+/// life criterion's quantity advances by more than `max_criterion_fraction_per_step` of the
+/// way from its value as made to its limit ([`criteria_advance`], found by bisection: each
+/// quantity grows with the step).
+fn slow_step(
+    model: &Model,
+    progress: &Progress,
+    rates: &DepthRates,
+    clearances: &Clearances,
+    volume_rate: f64,
+    segment_left: f64,
+) -> f64 {
     let fraction = model.cosim.max_depth_fraction_of_clearance;
     let pocket_limit = rates.pockets.iter().map(|r| fastest(r)).fold(0.0, f64::max);
     let land_limit = fastest(&rates.land);
@@ -486,7 +503,96 @@ fn slow_step(model: &Model, rates: &DepthRates, clearances: &Clearances, segment
     if land_limit > 0.0 {
         dt = dt.min(fraction * clearances.land.max(1e-6) / land_limit);
     }
-    dt
+    let allowed = model.cosim.max_criterion_fraction_per_step;
+    let within = |step: f64| {
+        criteria_advance(model, progress, rates, clearances, volume_rate, step) <= allowed
+    };
+    if !dt.is_finite() || within(dt) {
+        return dt;
+    }
+    // The largest step within the rule: bisection on [0, dt] to a millionth of dt.
+    let (mut lo, mut hi) = (0.0, dt);
+    while hi - lo > 1e-6 * dt {
+        let mid = 0.5 * (lo + hi);
+        if within(mid) { lo = mid } else { hi = mid }
+    }
+    lo.max(1e-6 * dt)
+}
+
+/// The largest advance of a life criterion's quantity over a slow step `dt` (s), as a fraction
+/// of the way from its value as made (the first epoch's) to its limit: the pocket clearance
+/// measured on the pockets worn by the step, the deepest vertex, the cage's worn volume (at
+/// `volume_rate`, m^3/s) and the thinnest wall.
+fn criteria_advance(
+    model: &Model,
+    progress: &Progress,
+    rates: &DepthRates,
+    clearances: &Clearances,
+    volume_rate: f64,
+    dt: f64,
+) -> f64 {
+    let life = &model.cosim.life;
+    let first = progress.records.first();
+    let mut advance: f64 = 0.0;
+    let mut count = |now: f64, after: f64, made: f64, limit: f64| {
+        let span = (limit - made).abs();
+        if span > 0.0 {
+            advance = advance.max((after - now).abs() / span);
+        }
+    };
+    let worn_depths = |depths: &[f64], rates: &[f64]| -> Vec<f64> {
+        depths.iter().zip(rates).map(|(h, r)| h + r * dt).collect()
+    };
+    let pocket_depths: Vec<Vec<f64>> = progress
+        .pocket_depths
+        .iter()
+        .zip(&rates.pockets)
+        .map(|(d, r)| worn_depths(d, r))
+        .collect();
+    let land_depths = worn_depths(&progress.land_depths, &rates.land);
+    if let Some(limit) = life.pocket_clearance_limit_mm {
+        let heights = clearance_heights();
+        let after = progress
+            .surfaces
+            .pockets
+            .iter()
+            .zip(&rates.pockets)
+            .map(|(m, r)| {
+                let worn = removal::remove(m, &r.iter().map(|v| v * dt).collect::<Vec<_>>());
+                measure::pocket_clearance(&worn, model.balls.diameter, &heights).unwrap_or(f64::NAN)
+            })
+            .fold(f64::NAN, f64::max);
+        let made = first.map_or(clearances.pocket_max, |r| r.pocket_clearance_max_m);
+        count(clearances.pocket_max, after, made, limit * 1e-3);
+    }
+    if let Some(limit) = life.max_wear_depth_mm {
+        let deepest = |pockets: &[Vec<f64>], land: &[f64]| {
+            pockets
+                .iter()
+                .map(|d| fastest(d))
+                .fold(fastest(land), f64::max)
+        };
+        let now = deepest(&progress.pocket_depths, &progress.land_depths);
+        count(
+            now,
+            deepest(&pocket_depths, &land_depths),
+            0.0,
+            limit * 1e-3,
+        );
+    }
+    if let Some(limit) = life.lubricant_volume_budget_mm3 {
+        let now = progress.cage_worn_volume_m3;
+        count(now, now + volume_rate * dt, 0.0, limit * 1e-9);
+    }
+    if let Some(limit) = life.min_wall_thickness_mm {
+        let wall = |p: &[Vec<f64>], l: &[f64]| {
+            measure::thinnest_wall(model, &progress.surfaces.pockets, p, l)
+        };
+        let now = wall(&progress.pocket_depths, &progress.land_depths);
+        let made = first.map_or(now, |r| r.min_wall_thickness_m);
+        count(now, wall(&pocket_depths, &land_depths), made, limit * 1e-3);
+    }
+    advance
 }
 
 /// Remove `dt` of wear from the surfaces (checking they stay valid), and advance the loop

@@ -568,8 +568,12 @@ pub struct Cosim {
     /// Duration of the implied segment when `duty_cycle` is empty, h.
     pub default_duration_h: f64,
     /// No vertex may wear deeper in one epoch than this fraction of the current pocket
-    /// (or land) clearance.
+    /// (or land) clearance: the bound on the hottest spot.
     pub max_depth_fraction_of_clearance: f64,
+    /// No life criterion's quantity (the pocket clearance, the deepest wear, the worn volume,
+    /// the thinnest wall) may advance in one epoch by more than this fraction of the way from
+    /// its value as made to its limit: the step rule on what the life is read from.
+    pub max_criterion_fraction_per_step: f64,
     pub max_epochs: u32,
     pub life: LifeCriteria,
     pub instability: InstabilityCriteria,
@@ -582,6 +586,7 @@ impl Default for Cosim {
             repeat_duty_cycle: 1,
             default_duration_h: 100.0,
             max_depth_fraction_of_clearance: 0.1,
+            max_criterion_fraction_per_step: 0.025,
             max_epochs: 100,
             life: LifeCriteria::default(),
             instability: InstabilityCriteria::default(),

@@ -702,6 +702,14 @@ fn check_cosim(c: &mut Checker<'_>, s: &Scenario) {
         co.max_depth_fraction_of_clearance,
         "a fraction above 0 and at most 1",
     );
+    c.require(
+        co.max_criterion_fraction_per_step.is_finite()
+            && co.max_criterion_fraction_per_step > 0.0
+            && co.max_criterion_fraction_per_step <= 1.0,
+        "cosim.max_criterion_fraction_per_step",
+        co.max_criterion_fraction_per_step,
+        "a fraction above 0 and at most 1",
+    );
     c.count_range("cosim.max_epochs", co.max_epochs, 1, 100_000);
     let life = &co.life;
     if let Some(v) = life.pocket_clearance_limit_mm {
