@@ -308,8 +308,8 @@ fn mesh_files_load_and_bad_ones_are_rejected() {
 
 /// The regime classifier and the force balance on real runs of the reference bearing, 150
 /// shaft revolutions each (the first 20 a transient): the study's 500 N rotating radial load
-/// (load-locked whirl), 100 N (ball-set whirl, the study's regime) and 500 N not rotating
-/// (parked). In each, the time-mean force balance in the whirl's frame closes to 2 % of the
+/// (load-locked whirl), 100 N (ball-set whirl, the study's regime), 500 N not rotating
+/// (parked) and none (erratic). In each, the time-mean force balance in the whirl's frame closes to 2 % of the
 /// larger of the centripetal force `m e W^2` and the land's force (Newton's law for a steady
 /// orbit: the contacts' radial sum is `-m e W^2`, their tangential sum 0; the runs close to
 /// 0.2 %); the rotating-load cases'
@@ -326,6 +326,8 @@ fn real_runs_get_their_regimes_and_balance_their_forces() {
             vec!["operating.radial_load_rotates_with_shaft=false"],
             Regime::Parked,
         ),
+        // Pure thrust: nothing organises the pockets, the orbit radius spreads.
+        (vec!["operating.radial_load_n=0"], Regime::Erratic),
     ];
     for (overrides, expected) in cases {
         let mut settings = vec!["run.transient_revolutions=20"];

@@ -260,7 +260,11 @@ fn life_converges_as_the_slow_step_is_halved() {
         assert!(status.success(), "{fraction}");
         let s = summary(&out);
         std::fs::remove_dir_all(&out).ok();
-        assert_eq!(s["life"]["extrapolated"], false, "{fraction}: {}", s["life"]);
+        assert_eq!(
+            s["life"]["extrapolated"], false,
+            "{fraction}: {}",
+            s["life"]
+        );
         s["life"]["hours"].as_f64().unwrap()
     };
     let (coarse, fine) = (life("0.05"), life("0.025"));
