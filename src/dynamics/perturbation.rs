@@ -38,33 +38,18 @@ pub fn displace_balls(state: &mut State, distance_m: f64, seed: u64) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::dynamics::state::{Ball, Cage, InnerRing, Wear};
-    use nalgebra::Quaternion;
 
+    /// A state at rest but for the balls on a 21.4 mm circle, moving and turning, and the
+    /// cage turning.
     fn state(balls: usize) -> State {
-        let ball = |j: usize| Ball {
-            position: Vector3::new(0.0, 0.0214 * (j as f64).cos(), 0.0214 * (j as f64).sin()),
-            velocity: Vector3::new(0.0, 1.0, 2.0),
-            orientation: Quaternion::identity(),
-            angular_velocity: Vector3::new(1e4, 0.0, 0.0),
-        };
-        State {
-            time: 0.0,
-            balls: (0..balls).map(ball).collect(),
-            inner_ring: InnerRing {
-                position: Vector3::zeros(),
-                velocity: Vector3::zeros(),
-                tilt: [0.0; 2],
-                tilt_rate: [0.0; 2],
-            },
-            cage: Cage {
-                position: Vector3::zeros(),
-                velocity: Vector3::zeros(),
-                orientation: Quaternion::identity(),
-                angular_velocity: Vector3::new(2800.0, 0.0, 0.0),
-            },
-            wear: Wear::zero(balls),
+        let mut state = State::at_rest(balls);
+        for (j, ball) in state.balls.iter_mut().enumerate() {
+            ball.position = Vector3::new(0.0, 0.0214 * (j as f64).cos(), 0.0214 * (j as f64).sin());
+            ball.velocity = Vector3::new(0.0, 1.0, 2.0);
+            ball.angular_velocity = Vector3::new(1e4, 0.0, 0.0);
         }
+        state.cage.angular_velocity = Vector3::new(2800.0, 0.0, 0.0);
+        state
     }
 
     /// Every ball moves by the distance (to 1e-6 of it, the rounding of metre-sized sums),
