@@ -17,8 +17,13 @@
 //! **Regime and verdict**: the metrics name the cage's regime ([`regime`]: centred, parked,
 //! ball-set whirl, load-locked whirl, erratic) with the numbers that decided it; every regime
 //! but `erratic` is stable (a parked cage is not unstable). The thresholds are the scenario's
-//! `[cosim.instability]`. `cage-regimes.md` beside this file explains the regimes to a
-//! bearing engineer and compares the reference with the study.
+//! `[cosim.instability]`.
+//!
+//! **Why**: [`force_balance`] gives the cage's time-mean force balance in its whirl's frame
+//! and the pocket forces' and orbital speeds' patterns round the load, the evidence for what
+//! holds the whirl. `cage-regimes.md` beside this file explains the regimes and their
+//! mechanism to a bearing engineer, maps them over radial load and pocket clearance, and
+//! compares the reference with the study.
 
 use crate::dynamics::observe::{Sample, Sink, StepEvent};
 pub mod force_balance;
