@@ -53,6 +53,7 @@ fn main() {
             epoch: 0,
             transient_end: model.run.transient_revolutions * shaft_period(&setup),
             land_clearance_radial: 0.5 * setup.land_clearance,
+            load_angle_at_zero: setup.params.operating.radial_load_angle,
         });
         let observed = run_observed(&model, &setup, &setup.start, revolutions, &mut recorder);
         let report = observed.outcome.expect("run").0;

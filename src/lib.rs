@@ -85,8 +85,12 @@
 //! ## Frames
 //!
 //! - **Bearing frame** (inertial): x along the bearing axis, the thrust on the inner ring acting
-//!   along +x; the radial load on the inner ring along +y at time 0; z completes a right-handed
-//!   set. Ring speeds are signed about +x.
+//!   along +x; y and z span the radial plane, a right-handed set. The radial load on the inner
+//!   ring points at `operating.radial_load_angle_deg` from +y towards +z at time 0 (0: along
+//!   +y), the tilting moment has components about +y and +z at time 0, and both turn with the
+//!   shaft when the load rotates ([`model::OperatingPoint::applied_loads`]; the observers
+//!   measure "ahead of the load" from its actual direction, [`model::LoadDirection`]). Ring
+//!   speeds are signed about +x; either ring may turn.
 //! - **Azimuth** `psi` of a ball is measured from +y about +x; ball `j` of `Z` starts at
 //!   `psi_j = 2 pi j / Z`. Its radial and circumferential unit vectors are
 //!   `e_r = (0, cos psi, sin psi)` and `e_theta = e_x x e_r`.

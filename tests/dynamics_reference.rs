@@ -261,3 +261,148 @@ fn print_energy_drift() {
         eprintln!("rtol {rtol:.0e}: drift {:.3e}", energy_drift(rtol, 2.0));
     }
 }
+
+fn rel(a: f64, b: f64) -> f64 {
+    ((a - b) / b).abs()
+}
+
+/// The fast loop of the reference with `overrides`, `revolutions` long (the first half a
+/// transient), with every standard observer.
+fn observed(overrides: &[String], revolutions: f64) -> cagewear::observed::Observed {
+    let mut settings = vec![format!("run.transient_revolutions={}", 0.5 * revolutions)];
+    settings.extend(overrides.iter().cloned());
+    let settings: Vec<&str> = settings.iter().map(String::as_str).collect();
+    let m = model(&settings);
+    let setup = Setup::new(&m, &m.operating).unwrap();
+    let observed = cagewear::observed::run_observed(
+        &m,
+        &setup,
+        &setup.start,
+        revolutions,
+        &mut cagewear::dynamics::observe::Fanout { sinks: vec![] },
+    );
+    observed.outcome.as_ref().unwrap();
+    observed
+}
+
+/// A fixed radial load at 40 deg from +y (the reference's 500 N, not rotating, so the cage
+/// parks where the load puts it) against the same load along +y: the inner ring's mean
+/// position points along the load, and the force balance and the patterns round the load,
+/// measured from its actual direction, read as they do at 0 deg.
+///
+/// Tolerances: the ring's direction within 0.05 deg of the load's and its length within
+/// 1e-3 of the 0-deg run's (the balls' places in the load zone differ at 40 deg, which moves
+/// the quasi-static displacement by ~1e-4 deg and 2e-6 relative, see the quasi-static tests;
+/// the cage's pocket forces on the balls add the rest, measured: DIR deg, LEN). The patterns:
+/// the whirl direction ahead of the load within 2 deg, the orbital speed pattern within 1e-4
+/// (of the ball set's mean speed) bin by bin, the pockets' resultant in the load's frame
+/// within 5 % of its size (measured: W deg, S, P). Measuring from +y instead would put the
+/// whirl direction 40 deg off and the patterns one or two bins away.
+#[test]
+fn a_fixed_radial_load_at_an_angle_moves_the_ring_and_the_load_frame_with_it() {
+    let revolutions = 40.0;
+    let fixed = "operating.radial_load_rotates_with_shaft=false".to_string();
+    let along_y = observed(std::slice::from_ref(&fixed), revolutions);
+    let turned = observed(
+        &[fixed, "operating.radial_load_angle_deg=40".to_string()],
+        revolutions,
+    );
+    let position = |o: &cagewear::observed::Observed| {
+        let p = o.stats.statistics().inner_race_position_mean_m;
+        (p[2].atan2(p[1]).to_degrees(), p[1].hypot(p[2]))
+    };
+    let (angle_0, length_0) = position(&along_y);
+    let (angle_40, length_40) = position(&turned);
+    println!("ring: {angle_0:.6} deg, {length_0:.6e} m; {angle_40:.6} deg, {length_40:.6e} m");
+    assert!(
+        angle_0.abs() < 0.05,
+        "at 0 deg the ring points {angle_0} deg"
+    );
+    assert!(
+        (angle_40 - 40.0).abs() < 0.05,
+        "at 40 deg the ring points {angle_40} deg"
+    );
+    assert!(rel(length_40, length_0) < 1e-3, "{length_40} vs {length_0}");
+    let (a, b) = (
+        along_y.force_balance.balance(),
+        turned.force_balance.balance(),
+    );
+    println!("0 deg: {a:?}\n40 deg: {b:?}");
+    let whirl = a.whirl_angle_ahead_of_load_deg - b.whirl_angle_ahead_of_load_deg;
+    assert!(
+        whirl.abs() < 2.0,
+        "whirl {} vs {} deg",
+        a.whirl_angle_ahead_of_load_deg,
+        b.whirl_angle_ahead_of_load_deg
+    );
+    for (i, (x, y)) in a
+        .orbital_speed_by_load_angle
+        .iter()
+        .zip(&b.orbital_speed_by_load_angle)
+        .enumerate()
+    {
+        assert!((x - y).abs() < 1e-4, "orbital speed bin {i}: {x} vs {y}");
+    }
+    let size = a.pockets_along_load_n.hypot(a.pockets_ahead_of_load_n);
+    for (what, x, y) in [
+        ("along", a.pockets_along_load_n, b.pockets_along_load_n),
+        (
+            "ahead",
+            a.pockets_ahead_of_load_n,
+            b.pockets_ahead_of_load_n,
+        ),
+    ] {
+        assert!(
+            (x - y).abs() < 0.05 * size,
+            "pockets {what} the load: {x} vs {y} N"
+        );
+    }
+}
+
+/// Both rings turning: the shaft at the reference's 63 500 rpm, the outer ring against it at
+/// 20 000 rpm, 1000 N of thrust alone. The cage and the balls orbit at the kinematic speed of
+/// a bearing with both rings turning (Harris & Kotzalas, Essential Concepts, ch. 8),
+/// `w_m = [w_i (1 - g) + w_o (1 + g)] / 2`, `g = D cos(a) / d_m`, `a` the quasi-static mean
+/// contact angle. Tolerance: 1 % of the rings' relative speed `|w_i - w_o|`, which sets the
+/// rolling speeds: the dynamics' balls lag the kinematic orbit by the gross slip the traction
+/// needs (0.8 % under the fixed outer ring, `pure_thrust_steady_state_matches_quasi_static`);
+/// measured here: SLIP. The orbital speed with the outer ring taken as fixed is 17 % of the
+/// relative speed away.
+#[test]
+fn the_outer_ring_turning_sets_the_orbital_speed() {
+    let o = observed(
+        &[
+            "operating.radial_load_n=0".to_string(),
+            "operating.outer_race_speed_rpm=-20000".to_string(),
+        ],
+        20.0,
+    );
+    let m = model(&[
+        "operating.outer_race_speed_rpm=-20000",
+        "operating.radial_load_n=0",
+    ]);
+    let qs = cagewear::quasi_static::solve(&m, &m.operating).unwrap();
+    let b0 = &qs.balls[0];
+    let a = 0.5 * (b0.inner_contact_angle_deg + b0.outer_contact_angle_deg).to_radians();
+    let g = m.balls.diameter * a.cos() / m.grooves.pitch_diameter;
+    let (w_i, w_o) = (m.operating.shaft_speed, m.operating.outer_race_speed);
+    let expected = 0.5 * (w_i * (1.0 - g) + w_o * (1.0 + g));
+    let relative = (w_i - w_o).abs();
+    let s = o.stats.statistics();
+    let cage = o.stability.stability().speed_mean_rad_s;
+    println!(
+        "kinematic {expected:.3} rad/s; cage {cage:.3} rad/s ({:.2e} of the relative speed)",
+        (cage - expected) / relative
+    );
+    assert!(
+        (cage - expected).abs() < 0.01 * relative,
+        "cage {cage} vs {expected} rad/s"
+    );
+    for (j, b) in s.balls.iter().enumerate() {
+        assert!(
+            (b.orbital_speed_mean_rad_s - expected).abs() < 0.01 * relative,
+            "ball {j}: {} vs {expected} rad/s",
+            b.orbital_speed_mean_rad_s
+        );
+    }
+}

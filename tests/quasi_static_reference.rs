@@ -722,7 +722,7 @@ fn free_tilt_balances_applied_moment() {
         &reference(),
         &[
             "operating.inner_race_tilt=free",
-            "operating.tilting_moment_n_m=5",
+            "operating.tilting_moment_z_n_m=5",
         ],
     );
     let op = &model.operating;
@@ -837,6 +837,406 @@ fn quasi_static_json_command() {
             assert!(
                 v["inner_race"][key].as_f64().is_some_and(f64::is_finite),
                 "{scenario}: inner_race lacks `{key}`"
+            );
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// 9. Loads in any direction: turning the radial load and its moment turns the solution.
+//
+// Source: symmetry. The ball set is invariant under a turn by one ball spacing (30 deg for the
+// 12 balls), so loads turned by 30 deg about +x must give the same solution turned: ball j's
+// loads are ball j-1's, the ring's displacement and tilt turn by 30 deg, and in the load's
+// frame (as `RingResult` reports them) they are unchanged. Case: the reference at speed, 1000
+// N thrust, 500 N radial, a moment (0.5, 1.0) N m about (+y, +z), the ring free to tilt, so
+// that the moment moves the ring out of the radial load's plane.
+//
+// Tolerance: loads 1e-6 of the largest, displacements and tilts 1e-6 of their largest. Each
+// solve stops at a force residual of 1e-9 of the load scale; the two solves start from
+// different guesses (the turned one along 30 deg), so they agree to ~1e-9 times the condition
+// of the ring's stiffness (measured differences: ~1e-9); a ball out of place by one is a 10 %
+// error.
+// ---------------------------------------------------------------------------------------------
+
+/// The reference with a free ring, 500 N radial at `angle_deg` and the moment `(m_y, m_z)`.
+fn turned_load(angle_deg: f64, moment: [f64; 2]) -> (Model, Solution) {
+    let overrides = [
+        "operating.inner_race_tilt=free".to_string(),
+        format!("operating.radial_load_angle_deg={angle_deg}"),
+        format!("operating.tilting_moment_y_n_m={}", moment[0]),
+        format!("operating.tilting_moment_z_n_m={}", moment[1]),
+    ];
+    let overrides: Vec<&str> = overrides.iter().map(String::as_str).collect();
+    solve(&reference(), &overrides)
+}
+
+/// `(y, z)` turned by `angle` about +x.
+fn turn(v: [f64; 2], angle: f64) -> [f64; 2] {
+    let (s, c) = angle.sin_cos();
+    [c * v[0] - s * v[1], s * v[0] + c * v[1]]
+}
+
+const MOMENT: [f64; 2] = [0.5, 1.0];
+
+#[test]
+fn turning_the_load_by_one_ball_spacing_shifts_the_balls_by_one() {
+    let (_, a) = turned_load(0.0, MOMENT);
+    let spacing = 30f64.to_radians();
+    let (_, b) = turned_load(30.0, turn(MOMENT, spacing));
+    let z = a.balls.len();
+    let q_max = a.balls.iter().map(|x| x.inner_load_n).fold(0.0, f64::max);
+    for j in 0..z {
+        let (ba, bb) = (&a.balls[(j + z - 1) % z], &b.balls[j]);
+        for (what, x, y) in [
+            ("inner load", ba.inner_load_n, bb.inner_load_n),
+            ("outer load", ba.outer_load_n, bb.outer_load_n),
+        ] {
+            assert!(
+                (x - y).abs() < 1e-6 * q_max,
+                "ball {j} {what}: {y} turned, {x} ball {} unturned",
+                (j + z - 1) % z
+            );
+        }
+        assert!(
+            (ba.inner_contact_angle_deg - bb.inner_contact_angle_deg).abs() < 1e-6,
+            "ball {j} inner contact angle"
+        );
+    }
+    let (qa, qb) = (a.ring_displacement, b.ring_displacement);
+    let shift = qa[1].hypot(qa[2]);
+    let tilt = qa[3].hypot(qa[4]);
+    assert!(
+        tilt > 0.0 && qa[2].abs() > 1e-3 * shift,
+        "the moment moved nothing: {qa:?}"
+    );
+    for (what, x, y, scale) in [
+        (
+            "displacement",
+            turn([qa[1], qa[2]], spacing),
+            [qb[1], qb[2]],
+            shift,
+        ),
+        ("tilt", turn([qa[3], qa[4]], spacing), [qb[3], qb[4]], tilt),
+    ] {
+        for k in 0..2 {
+            assert!(
+                (x[k] - y[k]).abs() < 1e-6 * scale,
+                "{what} {k}: turned {:?}, expected {:?}",
+                y,
+                x
+            );
+        }
+    }
+    assert!((qa[0] - qb[0]).abs() < 1e-6 * qa[0].abs(), "axial");
+    // In the load's frame nothing moved.
+    let (ra, rb) = (&a.inner_race, &b.inner_race);
+    for (what, x, y, scale) in [
+        (
+            "along",
+            ra.radial_displacement_m,
+            rb.radial_displacement_m,
+            shift,
+        ),
+        (
+            "ahead",
+            ra.radial_displacement_perpendicular_m,
+            rb.radial_displacement_perpendicular_m,
+            shift,
+        ),
+        ("tilt", ra.tilt_rad, rb.tilt_rad, tilt),
+        (
+            "tilt perpendicular",
+            ra.tilt_perpendicular_rad,
+            rb.tilt_perpendicular_rad,
+            tilt,
+        ),
+    ] {
+        assert!(
+            (x - y).abs() < 1e-6 * scale,
+            "{what} in the load's frame: {x} vs {y}"
+        );
+    }
+}
+
+// Turning by an angle that is no multiple of the ball spacing (17 deg) puts the balls at other
+// places in the load zone, so the solution is not the turned one exactly: the ring's
+// displacement turns with the load, and the total of the ball loads stays, to within the
+// change that the balls' places make. That change is set by the compliance's variation with
+// the balls' phase in the load zone, at the ball-pass harmonic: largest between a load on a
+// ball (0 deg) and a load midway between two (15 deg), which bound it. Measured here, between
+// 0 and 15 deg: the displacement's direction 2e-4 deg, its length 2e-6, the total load 4e-6
+// relative. Tolerance: the displacement's direction within 1e-2 deg of the load's (or of the
+// turned moment's, for the tilt), its length and the total of the loads within 1e-4 relative
+// of those at 0 deg: 25 to 50 times the measured spread, and far below what a displacement
+// left along +y (a 17 deg error) or a ball set not turned with it would give.
+#[test]
+fn turning_the_load_by_any_angle_turns_the_ring() {
+    let (_, a) = turned_load(0.0, MOMENT);
+    let total = |s: &Solution| s.balls.iter().map(|b| b.inner_load_n).sum::<f64>();
+    let angle = 17f64.to_radians();
+    let (_, b) = turned_load(17.0, turn(MOMENT, angle));
+    let (qa, qb) = (a.ring_displacement, b.ring_displacement);
+    for (what, x, y) in [
+        ("displacement", [qa[1], qa[2]], [qb[1], qb[2]]),
+        ("tilt", [qa[3], qa[4]], [qb[3], qb[4]]),
+    ] {
+        let turned_by = (y[1].atan2(y[0]) - x[1].atan2(x[0])).to_degrees();
+        let (lx, ly) = (x[0].hypot(x[1]), y[0].hypot(y[1]));
+        println!("{what}: turned by {turned_by:.6} deg, length {ly:.6e} vs {lx:.6e}");
+        assert!(
+            (turned_by - 17.0).abs() < 1e-2,
+            "{what} turned by {turned_by} deg"
+        );
+        assert!(rel(ly, lx) < 1e-4, "{what}: length {ly} vs {lx}");
+    }
+    println!(
+        "total of the ball loads: {:.9} N vs {:.9} N",
+        total(&b),
+        total(&a)
+    );
+    assert!(rel(total(&b), total(&a)) < 1e-4);
+}
+
+// ---------------------------------------------------------------------------------------------
+// 10. A moment alone on a zero-clearance bearing under thrust: the tilt stiffness.
+//
+// Source: our own linearisation, written out here from the ball contact stiffness. At rest
+// (no centrifugal or gyroscopic load) each ball is a two-force member: its two contact loads
+// lie on the line through the groove curvature centres, and the pair's load follows the
+// series Hertz law Q = K_n(a) (A - A0)^1.5 (Harris & Kotzalas, Essential Concepts, ch. 7) of the
+// distance A between the centres and the contact angle a of that line. The ball stays at its
+// azimuth (in its meridian plane, as in Jones' model), so only the inner groove centre's
+// displacement in that plane, dp = (dp.e_x, dp.e_r), counts: dA = e.dp, da = t.dp / A with
+// e = (sin a, cos a) and t = (cos a, -sin a) in (x, r). The force on the ring is F = -Q e (3-D:
+// e = sin a e_x + cos a e_r) through the inner groove centre P, so
+//   dQ = 1.5 K_n delta^0.5 dA + K_n'(a) delta^1.5 da,  dF = -dQ e - Q t da,
+//   dM = dP x F + P x dF   (moments about the origin, as the solver takes them),
+// and the applied thrust F_a e_x at the ring's centre d adds dd x F_a e_x. A rigid-ring
+// displacement q = (d, theta_y, theta_z) moves the inner groove centre by theta x P0 + d (P0
+// at rest). Summing over the balls gives the 5 x 5 stiffness J; a small applied moment m gives
+// dq = -J^-1 (0, 0, 0, m). K_n' is a central difference of the Hertz constants (step 1e-6
+// rad). The thrust-only equilibrium about which it is linearised is the closed form of test 2.
+//
+// Case: zero clearance (free contact angle 0), rigid rings, at rest, 1000 N of thrust, ring
+// free to tilt; a moment of 0.1 N m about +y, then the same about +z.
+//
+// Tolerances: the tilt from the solver within 1e-3 of the linearisation's. The response is odd
+// in m (a mirror turns m into -m), so the linearisation's error is of second order in the load
+// change, about (dQ/Q)^2 with dQ/Q ~ 1e-2 here (measured: 3e-5); the solver's residual (1e-9
+// of 1000 N over the pitch radius, ~2e-8 N m) is 2e-7 of m. Leaving out the contact angle's
+// change (the Q t da term) moves the stiffness by ~10 %. The two moments' solutions turned by 90
+// deg about +x agree to 1e-6 of the tilt and of the load change at the most loaded ball (ball j
+// about +z has ball j-3's loads about +y): each solve's convergence, not physics, parts them.
+// ---------------------------------------------------------------------------------------------
+
+/// The linearised stiffness `J = d(residual)/dq` of the at-rest ring under the thrust `fa`
+/// whose equilibrium has contact angle `a` and axial shift `delta_a`, for `q = (d, theta_y,
+/// theta_z)` and the residual `(F, M_y, M_z)`.
+fn thrust_preloaded_stiffness(model: &Model, fa: f64, a: f64, delta_a: f64) -> [[f64; 5]; 5] {
+    let g = &model.grooves;
+    let big_a0 = g.groove_centre_distance();
+    let [xi, ri] = g.inner_groove_centre();
+    let [xo, ro] = g.outer_groove_centre();
+    let k_n = |alpha: f64| {
+        let (k_i, k_o) = hertz_constants(model, alpha);
+        series_stiffness(k_i, k_o)
+    };
+    let v = [xi + delta_a - xo, ri - ro];
+    let big_a = v[0].hypot(v[1]);
+    assert!(
+        (v[0].atan2(v[1]) - a).abs() < 1e-9,
+        "the equilibrium's angle"
+    );
+    let delta = big_a - big_a0;
+    let q = k_n(a) * delta.powf(1.5);
+    let h = 1e-6;
+    let k_prime = (k_n(a + h) - k_n(a - h)) / (2.0 * h);
+    let (k_dist, k_angle) = (1.5 * k_n(a) * delta.sqrt(), k_prime * delta.powf(1.5));
+    let z = model.balls.count;
+    let mut j_matrix = [[0.0; 5]; 5];
+    for col in 0..5 {
+        let mut dq = [0.0; 5];
+        dq[col] = 1.0;
+        let dd = [dq[0], dq[1], dq[2]];
+        let theta = [0.0, dq[3], dq[4]];
+        let mut df_sum = [0.0; 3];
+        let mut dm_sum = cross(dd, [fa, 0.0, 0.0]);
+        for j in 0..z {
+            let p = psi(j, z);
+            let to3 = |m: [f64; 2]| meridian_to_3d(p, m);
+            let e_r = to3([0.0, 1.0]);
+            let dot = |u: V3, w: V3| u[0] * w[0] + u[1] * w[1] + u[2] * w[2];
+            let dp3 = add(cross(theta, to3([xi, ri])), dd);
+            let dp = [dp3[0], dot(dp3, e_r)];
+            let (e, t) = ([a.sin(), a.cos()], [a.cos(), -a.sin()]);
+            let d_dist = e[0] * dp[0] + e[1] * dp[1];
+            let d_angle = (t[0] * dp[0] + t[1] * dp[1]) / big_a;
+            let d_load = k_dist * d_dist + k_angle * d_angle;
+            let force = scale(-q, to3(e));
+            let d_force = add(scale(-d_load, to3(e)), scale(-q * d_angle, to3(t)));
+            let point = to3([xi + delta_a, ri]);
+            df_sum = add(df_sum, d_force);
+            dm_sum = add(dm_sum, add(cross(to3(dp), force), cross(point, d_force)));
+        }
+        let column = [df_sum[0], df_sum[1], df_sum[2], dm_sum[1], dm_sum[2]];
+        for row in 0..5 {
+            j_matrix[row][col] = column[row];
+        }
+    }
+    j_matrix
+}
+
+#[test]
+fn a_moment_alone_tilts_the_ring_as_the_linearised_contacts_say() {
+    let fa = 1000.0;
+    let m = 0.1;
+    let solve_with = |moment: [f64; 2]| {
+        let overrides = [
+            "operating.shaft_speed_rpm=0".to_string(),
+            format!("operating.thrust_load_n={fa}"),
+            "operating.radial_load_n=0".to_string(),
+            "operating.inner_race_tilt=free".to_string(),
+            "bearing.free_contact_angle_deg=0".to_string(),
+            format!("operating.tilting_moment_y_n_m={}", moment[0]),
+            format!("operating.tilting_moment_z_n_m={}", moment[1]),
+        ];
+        let mut overrides: Vec<&str> = overrides.iter().map(String::as_str).collect();
+        overrides.extend(RIGID);
+        solve(&reference(), &overrides)
+    };
+    let (model, thrust_only) = solve_with([0.0, 0.0]);
+    let (_, about_y) = solve_with([m, 0.0]);
+    let (_, about_z) = solve_with([0.0, m]);
+    // The thrust-only equilibrium's closed form (test 2, at a0 = 0).
+    let g = &model.grooves;
+    let z = model.balls.count;
+    let big_a0 = g.groove_centre_distance();
+    let thrust = |a: f64| {
+        let (k_i, k_o) = hertz_constants(&model, a);
+        z as f64
+            * series_stiffness(k_i, k_o)
+            * big_a0.powf(1.5)
+            * a.sin()
+            * (1.0 / a.cos() - 1.0).powf(1.5)
+    };
+    let (mut lo, mut hi) = (1e-6, 80f64.to_radians());
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if thrust(mid) > fa {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    let a = 0.5 * (lo + hi);
+    let delta_a = big_a0 * a.tan();
+    assert!(rel(thrust_only.ring_displacement[0], delta_a) < 1e-7);
+    let stiffness = nalgebra::SMatrix::<f64, 5, 5>::from_fn(|r, c| {
+        thrust_preloaded_stiffness(&model, fa, a, delta_a)[r][c]
+    });
+    let lu = stiffness.lu();
+    for (label, s, moment, k) in [
+        ("about +y", &about_y, [m, 0.0], 3),
+        ("about +z", &about_z, [0.0, m], 4),
+    ] {
+        let rhs = nalgebra::SVector::<f64, 5>::from([0.0, 0.0, 0.0, -moment[0], -moment[1]]);
+        let dq = lu.solve(&rhs).expect("a stiff ring");
+        let tilt = s.ring_displacement[k];
+        println!(
+            "{label}: tilt {tilt:.9e} rad, linearised {:.9e} rad (tilt stiffness {:.6e} vs {:.6e} N m/rad); dq {:?}, solver {:?}",
+            dq[k],
+            m / tilt,
+            m / dq[k],
+            dq.as_slice(),
+            s.ring_displacement
+        );
+        assert!(rel(tilt, dq[k]) < 1e-3, "{label}: tilt {tilt} vs {}", dq[k]);
+    }
+    // The two answers turned by 90 deg about +x: (theta_y, theta_z) about +y is (theta, 0),
+    // about +z (0, theta); ball j about +z carries what ball j-3 carries about +y.
+    let (ty, tz) = (about_y.ring_displacement, about_z.ring_displacement);
+    let theta = ty[3];
+    assert!(
+        (tz[4] - theta).abs() < 1e-6 * theta.abs(),
+        "{tz:?} vs {ty:?}"
+    );
+    assert!(ty[4].abs() < 1e-6 * theta.abs() && tz[3].abs() < 1e-6 * theta.abs());
+    let change = about_y
+        .balls
+        .iter()
+        .zip(&thrust_only.balls)
+        .map(|(b, b0)| (b.inner_load_n - b0.inner_load_n).abs())
+        .fold(0.0, f64::max);
+    assert!(change > 0.0);
+    let quarter = z / 4;
+    for j in 0..z {
+        let (bz, by) = (&about_z.balls[j], &about_y.balls[(j + z - quarter) % z]);
+        assert!(
+            (bz.inner_load_n - by.inner_load_n).abs() < 1e-6 * change,
+            "ball {j}: {} about +z vs {} about +y (the load change is {change} N)",
+            bz.inner_load_n,
+            by.inner_load_n
+        );
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// 11. Both rings turning: the balls' orbital speed.
+//
+// Source: Harris & Kotzalas, Essential Concepts, ch. 8 (ball and cage speeds with both races
+// rotating): w_m = [w_i (1 - g) + w_o (1 + g)] / 2, g = D cos(a) / d_m, for rolling without
+// slip at both contact centres with one contact angle a at both contacts.
+//
+// Case: the reference bearing under 1000 N of thrust alone (every ball alike), ring held
+// aligned, at shaft and outer-ring speeds from co- to counter-rotating and with the shaft at
+// rest under a turning outer ring. The closed form takes the ball's own contact angle, the
+// mean of its inner and outer angles, and the pitch diameter.
+//
+// Tolerance: 1e-3 of the larger ring speed. The closed form holds exactly when the two
+// contact angles are equal and the ball centre is on the pitch circle (the solver's
+// kinematics then reduce to it, see `quasi_static::kinematics`); at these speeds the
+// centrifugal force parts the angles by up to 0.6 deg, and with the ball centre off the pitch
+// circle by ~ 10 um that moves w_m by up to 3e-4 of the ring speed (measured). Taking the
+// outer ring as fixed would be wrong by half the outer ring's speed.
+// ---------------------------------------------------------------------------------------------
+#[test]
+fn both_rings_turning_give_the_kinematic_orbital_speed() {
+    for (shaft_rpm, outer_rpm) in [
+        (20_000.0, 0.0),
+        (20_000.0, 10_000.0),
+        (20_000.0, -10_000.0),
+        (20_000.0, -20_000.0),
+        (0.0, 20_000.0),
+    ] {
+        let overrides = [
+            format!("operating.shaft_speed_rpm={shaft_rpm}"),
+            format!("operating.outer_race_speed_rpm={outer_rpm}"),
+            "operating.radial_load_n=0".to_string(),
+            "operating.inner_race_tilt=fixed".to_string(),
+        ];
+        let overrides: Vec<&str> = overrides.iter().map(String::as_str).collect();
+        let (model, s) = solve(&reference(), &overrides);
+        let rpm = 2.0 * PI / 60.0;
+        let (w_i, w_o) = (shaft_rpm * rpm, outer_rpm * rpm);
+        let scale = w_i.abs().max(w_o.abs());
+        for (j, b) in s.balls.iter().enumerate() {
+            let a = 0.5 * (b.inner_contact_angle_deg + b.outer_contact_angle_deg).to_radians();
+            let g = model.balls.diameter * a.cos() / model.grooves.pitch_diameter;
+            let expected = 0.5 * (w_i * (1.0 - g) + w_o * (1.0 + g));
+            if j == 0 {
+                println!(
+                    "w_i {shaft_rpm} rpm, w_o {outer_rpm} rpm: w_m {:.6} rad/s, closed form {expected:.6} rad/s ({:.2e} of the ring speed); angles {:.4} / {:.4} deg",
+                    b.orbital_speed_rad_s,
+                    (b.orbital_speed_rad_s - expected) / scale,
+                    b.inner_contact_angle_deg,
+                    b.outer_contact_angle_deg
+                );
+            }
+            assert!(
+                (b.orbital_speed_rad_s - expected).abs() < 1e-3 * scale,
+                "w_i {shaft_rpm} rpm, w_o {outer_rpm} rpm, ball {j}: {} rad/s vs {expected} rad/s",
+                b.orbital_speed_rad_s
             );
         }
     }

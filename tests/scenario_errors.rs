@@ -231,6 +231,39 @@ fn invalid_values_name_key_value_and_what_is_valid() {
             expected: &["operating.shaft_speed_rpm = inf"],
         },
         Edit {
+            section: "operating",
+            key: "radial_load_angle_deg",
+            replacement: "radial_load_angle_deg = nan",
+            expected: &[
+                "operating.radial_load_angle_deg = NaN",
+                "a finite angle in degrees",
+            ],
+        },
+        Edit {
+            section: "operating",
+            key: "tilting_moment_y_n_m",
+            replacement: "tilting_moment_y_n_m = inf",
+            expected: &["operating.tilting_moment_y_n_m = inf", "a finite number"],
+        },
+        Edit {
+            section: "operating",
+            key: "tilting_moment_z_n_m",
+            replacement: "tilting_moment_z_n_m = -inf",
+            expected: &["operating.tilting_moment_z_n_m = -inf", "a finite number"],
+        },
+        // The one-component moment of before is gone: its key is unknown, and the message
+        // lists the keys that are valid.
+        Edit {
+            section: "operating",
+            key: "tilting_moment_z_n_m",
+            replacement: "tilting_moment_n_m = 1.0",
+            expected: &[
+                "unknown field `tilting_moment_n_m`",
+                "key `operating.tilting_moment_n_m`",
+                "tilting_moment_z_n_m",
+            ],
+        },
+        Edit {
             section: "bearing",
             key: "ball_diameter_mm",
             replacement: "ball_diameter_mm = 1e300",
@@ -285,6 +318,35 @@ fn bad_overrides_are_rejected_with_status_2() {
             &["past the end"],
         ),
         (&["--set", "bearing.ball_count.x=1"], &["has no keys"]),
+        // A duty segment's own load direction, moment and outer ring speed.
+        (
+            &["--set", "cosim.duty_cycle.0.radial_load_angle_deg=inf"],
+            &[
+                "cosim.duty_cycle.0.radial_load_angle_deg = inf",
+                "a finite angle in degrees",
+            ],
+        ),
+        (
+            &["--set", "cosim.duty_cycle.0.tilting_moment_y_n_m=nan"],
+            &[
+                "cosim.duty_cycle.0.tilting_moment_y_n_m = NaN",
+                "a finite number",
+            ],
+        ),
+        (
+            &["--set", "cosim.duty_cycle.0.tilting_moment_z_n_m=-inf"],
+            &[
+                "cosim.duty_cycle.0.tilting_moment_z_n_m = -inf",
+                "a finite number",
+            ],
+        ),
+        (
+            &["--set", "cosim.duty_cycle.0.outer_race_speed_rpm=2e6"],
+            &[
+                "cosim.duty_cycle.0.outer_race_speed_rpm = 2000000",
+                "a number from -1000000 to 1000000",
+            ],
+        ),
         (
             &["--set", "operating.thrust_load_n=-5"],
             &[

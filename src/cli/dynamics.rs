@@ -64,6 +64,7 @@ pub fn dynamics(
         epoch: 0,
         transient_end: run.transient_revolutions * period,
         land_clearance_radial: 0.5 * setup.land_clearance,
+        load_angle_at_zero: setup.params.operating.radial_load_angle,
     });
     let mut bars = Bars::new(quiet, None);
     bars.begin_run(cagewear::observed::longest_run(&model, revolutions), period);
@@ -94,8 +95,12 @@ pub fn dynamics(
             written.extend(recorded?);
             if model.output.plots {
                 written.extend(
-                    plots::force_pattern_plots(&out.join("plots"), &summary.cage.force_balance)
-                        .map_err(Failure::run)?,
+                    plots::force_pattern_plots(
+                        &out.join("plots"),
+                        &summary.cage.force_balance,
+                        &setup.params.operating,
+                    )
+                    .map_err(Failure::run)?,
                 );
             }
             if !print {

@@ -30,7 +30,7 @@ fn solution_table(s: &Solution) -> String {
     );
     let _ = writeln!(
         out,
-        "inner race: axial {:.3} um, radial {:.3} um (perpendicular {:.3} um), tilt {:.3e} rad (perpendicular {:.3e} rad), holding moment {:.3} N m (perpendicular {:.3} N m)",
+        "inner race (in the radial load's frame): axial {:.3} um, radial {:.3} um (perpendicular {:.3} um), tilt {:.3e} rad (perpendicular {:.3e} rad), holding moment {:.3} N m (perpendicular {:.3} N m)",
         r.axial_displacement_m * 1e6,
         r.radial_displacement_m * 1e6,
         r.radial_displacement_perpendicular_m * 1e6,

@@ -151,6 +151,7 @@ impl cagewear::cosim::Observer for RunObserver<'_> {
             epoch,
             transient_end: self.model.run.transient_revolutions * period,
             land_clearance_radial: 0.5 * setup.land_clearance,
+            load_angle_at_zero: setup.params.operating.radial_load_angle,
         });
         self.bars.begin_run(
             cagewear::observed::longest_run(self.model, revolutions),

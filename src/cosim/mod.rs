@@ -36,7 +36,6 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
-const RPM: f64 = 2.0 * std::f64::consts::PI / 60.0;
 const HOUR: f64 = 3600.0;
 
 #[derive(Debug, thiserror::Error)]
@@ -52,19 +51,12 @@ pub enum CosimError {
 }
 
 /// One duty segment as the loop runs it.
-#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Segment {
     pub name: String,
     pub duration_h: f64,
-    pub operating: OperatingPointData,
-}
-
-/// The operating point, serialisable.
-#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
-pub struct OperatingPointData {
-    pub shaft_speed_rad_s: f64,
-    pub thrust_load_n: f64,
-    pub radial_load_n: f64,
+    /// `[operating]` with the segment's speeds and loads ([`OperatingPoint::for_segment`]).
+    pub operating: OperatingPoint,
 }
 
 /// What one epoch found, for `summary.json`.
@@ -208,11 +200,7 @@ pub fn duty_cycle(model: &Model) -> Vec<Segment> {
         vec![Segment {
             name: "operating point".into(),
             duration_h: c.default_duration_h,
-            operating: OperatingPointData {
-                shaft_speed_rad_s: o.shaft_speed,
-                thrust_load_n: o.thrust_load,
-                radial_load_n: o.radial_load,
-            },
+            operating: *o,
         }]
     } else {
         c.duty_cycle
@@ -220,26 +208,13 @@ pub fn duty_cycle(model: &Model) -> Vec<Segment> {
             .map(|s| Segment {
                 name: s.name.clone(),
                 duration_h: s.duration_h,
-                operating: OperatingPointData {
-                    shaft_speed_rad_s: s.shaft_speed_rpm * RPM,
-                    thrust_load_n: s.thrust_load_n,
-                    radial_load_n: s.radial_load_n,
-                },
+                operating: o.for_segment(s),
             })
             .collect()
     };
     (0..c.repeat_duty_cycle)
         .flat_map(|_| base.clone())
         .collect()
-}
-
-fn operating_point(model: &Model, segment: &Segment) -> OperatingPoint {
-    OperatingPoint {
-        shaft_speed: segment.operating.shaft_speed_rad_s,
-        thrust_load: segment.operating.thrust_load_n,
-        radial_load: segment.operating.radial_load_n,
-        ..model.operating
-    }
 }
 
 impl Progress {
@@ -363,7 +338,7 @@ fn fast_loop(
     epoch: u32,
     observer: &mut dyn Observer,
 ) -> Result<FastLoop, CosimError> {
-    let op = operating_point(model, segment);
+    let op = segment.operating;
     // The cage grows at the speed it ran at in the last epoch when the motion continues.
     let continues = matches!(&progress.last_state, Some((s, _)) if *s == progress.segment);
     let cage_speed = progress.cage_speed_rad_s.filter(|_| continues);

@@ -320,21 +320,10 @@ impl Params {
         }
     }
 
-    /// Applied force and moment on the inner ring at time `t`: the thrust along +x, the radial
-    /// load along +y at t = 0, turning with the shaft when the scenario says so, and the
-    /// tilting moment in the plane of the radial load.
+    /// Applied force and moment on the inner ring at time `t`
+    /// ([`OperatingPoint::applied_loads`]).
     pub fn applied_loads(&self, t: f64) -> (Vector3<f64>, Vector3<f64>) {
-        let op = &self.operating;
-        let phase = if op.radial_load_rotates_with_shaft {
-            op.shaft_speed * t
-        } else {
-            0.0
-        };
-        let (s, c) = phase.sin_cos();
-        (
-            Vector3::new(op.thrust_load, op.radial_load * c, op.radial_load * s),
-            op.tilting_moment * Vector3::new(0.0, -s, c),
-        )
+        self.operating.applied_loads(t)
     }
 }
 

@@ -383,18 +383,15 @@ impl State {
                 }
             })
             .collect::<Vec<_>>();
-        let r = &solution.inner_race;
+        // The solver's bearing-frame displacement: it balanced the loads of time 0.
+        let [dx, dy, dz, theta_y, theta_z] = solution.ring_displacement;
         Self {
             time: 0.0,
             balls,
             inner_ring: InnerRing {
-                position: Vector3::new(
-                    r.axial_displacement_m,
-                    r.radial_displacement_m,
-                    r.radial_displacement_perpendicular_m,
-                ),
+                position: Vector3::new(dx, dy, dz),
                 velocity: Vector3::zeros(),
-                tilt: [r.tilt_perpendicular_rad, r.tilt_rad],
+                tilt: [theta_y, theta_z],
                 tilt_rate: [0.0, 0.0],
             },
             cage: Cage {

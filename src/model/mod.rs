@@ -10,8 +10,8 @@ use crate::contact::hertz::effective_modulus;
 use crate::contact::traction::TractionLaw;
 use crate::contact::wear_law::{Law, Wearing};
 use crate::scenario::{
-    Cosim, ElasticMaterial, Guidance, Integrator, Material, OperatingGeometryOptions, Output,
-    PocketShape, QuasiStaticOptions, Run, Scenario,
+    Cosim, DutySegment, ElasticMaterial, Guidance, Integrator, Material, OperatingGeometryOptions,
+    Output, PocketShape, QuasiStaticOptions, Run, Scenario,
 };
 use geometry::GrooveGeometry;
 use std::f64::consts::PI;
@@ -102,12 +102,94 @@ pub struct OperatingPoint {
     pub outer_race_speed: f64,
     /// N, on the inner ring along +x.
     pub thrust_load: f64,
-    /// N, on the inner ring along +y at time 0.
+    /// N, on the inner ring, along `radial_load_angle` at time 0.
     pub radial_load: f64,
+    /// The radial load's direction at time 0, rad from +y towards +z (about +x).
+    pub radial_load_angle: f64,
+    /// The radial load and the tilting moment turn with the shaft (one rotating unbalance).
     pub radial_load_rotates_with_shaft: bool,
-    /// N m, on the inner ring about +z.
-    pub tilting_moment: f64,
+    /// N m, on the inner ring about +y and about +z at time 0.
+    pub tilting_moment: [f64; 2],
     pub inner_race_tilt: crate::scenario::Tilt,
+}
+
+/// The direction of the applied radial load (and of the moment that turns with it) in the
+/// radial plane: `angle(t) = angle_at_zero + speed t`, from +y towards +z.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LoadDirection {
+    /// rad
+    pub angle_at_zero: f64,
+    /// rad/s about +x: the shaft's for a rotating load, 0 for a fixed one.
+    pub speed: f64,
+}
+
+impl LoadDirection {
+    /// The direction's angle from +y at time `t` (s), rad.
+    pub fn angle(&self, t: f64) -> f64 {
+        self.angle_at_zero + self.speed * t
+    }
+}
+
+impl OperatingPoint {
+    /// The loads' direction. A rotating load with neither a radial force nor a moment has no
+    /// direction to turn: it is fixed at its angle.
+    pub fn load_direction(&self) -> LoadDirection {
+        let loaded = self.radial_load != 0.0 || self.tilting_moment != [0.0, 0.0];
+        LoadDirection {
+            angle_at_zero: self.radial_load_angle,
+            speed: if self.radial_load_rotates_with_shaft && loaded {
+                self.shaft_speed
+            } else {
+                0.0
+            },
+        }
+    }
+
+    /// The applied force and moment on the inner ring at time `t` (s), bearing frame: the
+    /// thrust along +x; the radial load at `radial_load_angle + phase` from +y and the
+    /// moment `(0, M_y, M_z)` turned by `phase` about +x, `phase = Omega t` when they turn with
+    /// the shaft (at speed `Omega`), 0 otherwise. `R_x(phase) (0, M_y, M_z) =
+    /// (0, M_y cos - M_z sin, M_y sin + M_z cos)`.
+    pub fn applied_loads(&self, t: f64) -> (nalgebra::Vector3<f64>, nalgebra::Vector3<f64>) {
+        let phase = if self.radial_load_rotates_with_shaft {
+            self.shaft_speed * t
+        } else {
+            0.0
+        };
+        let (s, c) = (self.radial_load_angle + phase).sin_cos();
+        let (sp, cp) = phase.sin_cos();
+        let [my, mz] = self.tilting_moment;
+        (
+            nalgebra::Vector3::new(self.thrust_load, self.radial_load * c, self.radial_load * s),
+            nalgebra::Vector3::new(0.0, my * cp - mz * sp, my * sp + mz * cp),
+        )
+    }
+
+    /// This operating point with a duty-cycle segment's speed and loads: the shaft speed,
+    /// thrust and radial load always the segment's; the outer ring's speed, the radial load's
+    /// direction and each moment component the segment's when it gives them.
+    pub fn for_segment(&self, segment: &DutySegment) -> Self {
+        Self {
+            shaft_speed: segment.shaft_speed_rpm * RPM,
+            outer_race_speed: segment
+                .outer_race_speed_rpm
+                .map_or(self.outer_race_speed, |rpm| rpm * RPM),
+            thrust_load: segment.thrust_load_n,
+            radial_load: segment.radial_load_n,
+            radial_load_angle: segment
+                .radial_load_angle_deg
+                .map_or(self.radial_load_angle, f64::to_radians),
+            tilting_moment: [
+                segment
+                    .tilting_moment_y_n_m
+                    .unwrap_or(self.tilting_moment[0]),
+                segment
+                    .tilting_moment_z_n_m
+                    .unwrap_or(self.tilting_moment[1]),
+            ],
+            ..*self
+        }
+    }
 }
 
 /// The guide land at rest ([`Model::guide_land`]).
@@ -297,8 +379,9 @@ impl Model {
             outer_race_speed: o.outer_race_speed_rpm * RPM,
             thrust_load: o.thrust_load_n,
             radial_load: o.radial_load_n,
+            radial_load_angle: o.radial_load_angle_deg.to_radians(),
             radial_load_rotates_with_shaft: o.radial_load_rotates_with_shaft,
-            tilting_moment: o.tilting_moment_n_m,
+            tilting_moment: [o.tilting_moment_y_n_m, o.tilting_moment_z_n_m],
             inner_race_tilt: o.inner_race_tilt,
         };
         let [a, b] = inner_ring_section(&inner_ring, &grooves);
@@ -484,6 +567,85 @@ mod tests {
             ((ring - v) - sphere).abs() < 1e-12 * ring,
             "{} vs {sphere}",
             ring - v
+        );
+    }
+
+    fn operating_point() -> OperatingPoint {
+        OperatingPoint {
+            shaft_speed: 6000.0,
+            outer_race_speed: -100.0,
+            thrust_load: 1000.0,
+            radial_load: 500.0,
+            radial_load_angle: 0.3,
+            radial_load_rotates_with_shaft: true,
+            tilting_moment: [2.0, -3.0],
+            inner_race_tilt: crate::scenario::Tilt::Free,
+        }
+    }
+
+    /// The applied loads: at time 0 the radial load along its angle and the moment as given;
+    /// turning with the shaft, after a quarter turn both are turned by 90 deg about +x (the
+    /// force `(Fa, -Fr sin phi0, Fr cos phi0)`, the moment `(0, -M_z, M_y)`); fixed, they stay.
+    /// Tolerance 1e-12 relative (the quarter turn's phase rounds).
+    #[test]
+    fn applied_loads_turn_with_the_shaft_or_stay() {
+        let op = operating_point();
+        let close = |a: nalgebra::Vector3<f64>, b: [f64; 3]| {
+            (a - nalgebra::Vector3::from(b)).norm() < 1e-12 * a.norm()
+        };
+        let (f, m) = op.applied_loads(0.0);
+        let (s, c) = 0.3f64.sin_cos();
+        assert!(close(f, [1000.0, 500.0 * c, 500.0 * s]), "{f}");
+        assert!(close(m, [0.0, 2.0, -3.0]), "{m}");
+        let quarter = 0.25 * 2.0 * PI / op.shaft_speed;
+        let (f, m) = op.applied_loads(quarter);
+        assert!(close(f, [1000.0, -500.0 * s, 500.0 * c]), "{f}");
+        assert!(close(m, [0.0, 3.0, 2.0]), "{m}");
+        let fixed = OperatingPoint {
+            radial_load_rotates_with_shaft: false,
+            ..op
+        };
+        assert_eq!(fixed.applied_loads(quarter), fixed.applied_loads(0.0));
+        assert_eq!(fixed.load_direction().speed, 0.0);
+        assert_eq!(op.load_direction().speed, op.shaft_speed);
+        assert_eq!(op.load_direction().angle_at_zero, 0.3);
+    }
+
+    /// A duty segment takes its own speed and loads, and `[operating]`'s outer ring speed,
+    /// load direction and moment where it gives none. Exact.
+    #[test]
+    fn a_segment_overrides_what_it_gives() {
+        let op = operating_point();
+        let mut segment = DutySegment {
+            name: "climb".into(),
+            duration_h: 1.0,
+            shaft_speed_rpm: 30_000.0,
+            thrust_load_n: 800.0,
+            radial_load_n: 200.0,
+            outer_race_speed_rpm: None,
+            radial_load_angle_deg: None,
+            tilting_moment_y_n_m: None,
+            tilting_moment_z_n_m: None,
+        };
+        let inherited = op.for_segment(&segment);
+        assert_eq!(inherited.shaft_speed, 30_000.0 * RPM);
+        assert_eq!(
+            (inherited.thrust_load, inherited.radial_load),
+            (800.0, 200.0)
+        );
+        assert_eq!(inherited.outer_race_speed, op.outer_race_speed);
+        assert_eq!(inherited.radial_load_angle, op.radial_load_angle);
+        assert_eq!(inherited.tilting_moment, op.tilting_moment);
+        segment.outer_race_speed_rpm = Some(600.0);
+        segment.radial_load_angle_deg = Some(90.0);
+        segment.tilting_moment_z_n_m = Some(7.0);
+        let own = op.for_segment(&segment);
+        assert_eq!(own.outer_race_speed, 600.0 * RPM);
+        assert_eq!(own.radial_load_angle, 90f64.to_radians());
+        assert_eq!(own.tilting_moment, [2.0, 7.0]);
+        assert_eq!(
+            own.radial_load_rotates_with_shaft,
+            op.radial_load_rotates_with_shaft
         );
     }
 }

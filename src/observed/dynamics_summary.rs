@@ -88,7 +88,8 @@ pub struct WearMapsSummary {
 /// The inner race after the transient.
 #[derive(Debug, Clone, Serialize)]
 pub struct InnerRaceSummary {
-    /// Mean position of its centre (x axial, y along the radial load, z), bearing frame, m.
+    /// Mean position of its centre (x axial; y, z radial: along +y is along a radial load at
+    /// angle 0), bearing frame, m.
     pub position_mean_m: [f64; 3],
 }
 

@@ -87,12 +87,8 @@ pub fn run_observed(
     let z = model.balls.count;
     let instability = &model.cosim.instability;
     let op = &setup.params.operating;
-    // The radial load's speed: the shaft's when it turns with it.
-    let load_speed = if op.radial_load_rotates_with_shaft && op.radial_load != 0.0 {
-        op.shaft_speed
-    } else {
-        0.0
-    };
+    // The patterns round the load are measured from its actual direction.
+    let load = op.load_direction();
     let mut stats = SummarySink::new(z, transient_end);
     let mut stability = StabilitySink::new(
         z,
@@ -103,14 +99,14 @@ pub fn run_observed(
             collision_growth_limit: instability.collision_force_growth_factor,
         },
         0.5 * setup.land_clearance,
-        load_speed,
+        load.speed,
     );
     let (kinematic_excursion, kinematic_speeds) =
-        kinematic_pattern(&setup.quasi_static, load_speed);
+        kinematic_pattern(&setup.quasi_static, load.speed);
     let mut force_balance = ForceBalanceSink::new(
         transient_end,
         model.cage_body.mass,
-        load_speed,
+        load,
         op.shaft_speed,
         model.cage.pocket_clearance,
         kinematic_excursion,

@@ -5,6 +5,7 @@
 use super::frames::Frame;
 use crate::cosim::{EpochRecord, Onset};
 use plotters::prelude::*;
+use std::f64::consts::TAU;
 use std::path::{Path, PathBuf};
 
 #[derive(Debug, thiserror::Error)]
@@ -272,12 +273,14 @@ fn orbit_plot(
 }
 
 /// The fast loop's plots of one run, into `dir`; returns the files written. `stats_from` is
-/// the end of the start-up transient (s, the frames' clock); `balls` the balls to show.
+/// the end of the start-up transient (s, the frames' clock); `load_angle` (rad from +y) the
+/// radial load's direction at time 0.
 pub fn fast_loop_plots(
     dir: &Path,
     frames: &[Frame],
     stats_from: f64,
     land_clearance_radial: f64,
+    load_angle: f64,
 ) -> Result<Vec<PathBuf>, PlotError> {
     std::fs::create_dir_all(dir).map_err(|e| PlotError {
         path: dir.display().to_string(),
@@ -287,8 +290,14 @@ pub fn fast_loop_plots(
         return Ok(Vec::new());
     };
     let z = first.balls.len();
-    // Ball 0 and the ball opposite: under a radial load, the most and the least loaded.
-    let shown: Vec<usize> = if z > 1 { vec![0, z / 2] } else { vec![0] };
+    // The ball nearest the radial load at time 0 and the ball opposite: the most and the least
+    // loaded then (ball j sits at azimuth 2 pi j / z).
+    let at_load = (load_angle.rem_euclid(TAU) / TAU * z as f64).round() as usize % z;
+    let shown: Vec<usize> = if z > 1 {
+        vec![at_load, (at_load + z / 2) % z]
+    } else {
+        vec![0]
+    };
     // Milliseconds read better than seconds for runs of a few hundred revolutions.
     let t = |f: &Frame| 1e3 * f.time_s;
     let curve = |label: String, value: &dyn Fn(&Frame) -> f64| Series {
@@ -417,12 +426,15 @@ pub fn fast_loop_plots(
 /// The cage's force pattern of one run ([`ForceBalance`]) into `dir`: each ball's mean pocket
 /// drive on the cage by the ball's angle ahead of the radial load's direction and ahead of
 /// the whirl direction (`cage_pocket_drive.png`), and the balls' orbital speed by their angle
-/// ahead of the load (`ball_orbital_speed_pattern.png`). Returns the files written.
+/// ahead of the load (`ball_orbital_speed_pattern.png`), beside the quasi-static balls' speeds
+/// at their angles ahead of the load at time 0 (`op`'s load direction and shaft sense).
+/// Returns the files written.
 ///
 /// [`ForceBalance`]: crate::stability::force_balance::ForceBalance
 pub fn force_pattern_plots(
     dir: &Path,
     balance: &crate::stability::force_balance::ForceBalance,
+    op: &crate::model::OperatingPoint,
 ) -> Result<Vec<PathBuf>, PlotError> {
     std::fs::create_dir_all(dir).map_err(|e| PlotError {
         path: dir.display().to_string(),
@@ -480,12 +492,22 @@ pub fn force_pattern_plots(
             Series {
                 label: "quasi-static, each ball at its place (no cage)".to_string(),
                 points: {
+                    // Ball j at azimuth j 360 / z from +y; ahead of the load in the shaft's
+                    // sense of rotation, as the measured pattern's bins.
                     let k = &balance.kinematic_orbital_speed_by_ball;
                     let step = 360.0 / k.len().max(1) as f64;
-                    k.iter()
+                    let sense = if op.shaft_speed < 0.0 { -1.0 } else { 1.0 };
+                    let load = op.radial_load_angle.to_degrees();
+                    let mut points: Vec<(f64, f64)> = k
+                        .iter()
                         .enumerate()
-                        .map(|(j, v)| (j as f64 * step, 100.0 * v))
-                        .collect()
+                        .map(|(j, v)| {
+                            let ahead = (sense * (j as f64 * step - load)).rem_euclid(360.0);
+                            (ahead, 100.0 * v)
+                        })
+                        .collect();
+                    points.sort_by(|a, b| a.0.total_cmp(&b.0));
+                    points
                 },
             },
         ],

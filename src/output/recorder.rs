@@ -36,6 +36,8 @@ pub struct RunInfo {
     pub transient_end: f64,
     /// Radial operating land clearance, m (the bound of the cage orbit plot).
     pub land_clearance_radial: f64,
+    /// The radial load's direction at time 0, rad from +y (the plots show the ball there).
+    pub load_angle_at_zero: f64,
 }
 
 pub struct Recorder {
@@ -126,6 +128,7 @@ impl Recorder {
             epoch: 0,
             transient_end: 0.0,
             land_clearance_radial: 0.0,
+            load_angle_at_zero: 0.0,
         };
         Ok(Self {
             dir: dir.to_path_buf(),
@@ -250,6 +253,7 @@ impl Recorder {
             &self.history,
             self.run_offset + self.run.transient_end,
             self.run.land_clearance_radial,
+            self.run.load_angle_at_zero,
         )?;
         self.written.push(dir);
         Ok(())

@@ -915,7 +915,7 @@ fn layout(model: &Model) -> (Layout, LegendPlace) {
     };
     let speeds = crate::cosim::duty_cycle(model)
         .iter()
-        .map(|s| s.operating.shaft_speed_rad_s.abs())
+        .map(|s| s.operating.shaft_speed.abs())
         .chain([model.operating.shaft_speed.abs()])
         .filter(|w| *w > 0.0)
         .fold(f64::INFINITY, f64::min);

@@ -3,11 +3,16 @@
 //! its meridian plane under its two Hertz contact loads, centrifugal force and the friction that
 //! carries its gyroscopic moment (shared as the race-control hypothesis says), and the inner
 //! ring in equilibrium under the applied thrust, radial load and tilting moment (5 degrees of
-//! freedom: axial, two radial, two tilts). The outer ring is fixed. Geometry is the operating
-//! geometry at speed ([`crate::operating`]). The solution is also the start of the dynamics.
+//! freedom: axial, two radial, two tilts). The radial load may point anywhere in the radial
+//! plane and the moment have components about both radial axes: they are the fast loop's
+//! loads at time 0 ([`OperatingPoint::applied_loads`]). Both rings may turn: the balls'
+//! kinematics take both ring speeds, and each ring grows at its own speed. Geometry is the
+//! operating geometry at speed ([`crate::operating`]). The solution is also the start of the
+//! dynamics.
 //!
-//! Frame: bearing axis x; ball `j` at azimuth `psi_j = 2 pi j / Z` from +y (the direction of
-//! the radial load), `e_r = (0, cos psi, sin psi)`, `e_theta = e_x x e_r`.
+//! Frame: bearing axis x; ball `j` at azimuth `psi_j = 2 pi j / Z` from +y,
+//! `e_r = (0, cos psi, sin psi)`, `e_theta = e_x x e_r`; the radial load at `phi_0` from +y.
+//! The ring's displacement is reported in the load's frame ([`RingResult`]).
 
 pub mod ball;
 pub mod kinematics;
@@ -79,22 +84,44 @@ pub struct BallResult {
     pub centre_radial_m: f64,
 }
 
-/// Inner ring displacement from its position at rest.
+/// Inner ring displacement from its position at rest, in the frame of the radial load at time
+/// 0: `l = (0, cos phi_0, sin phi_0)` along the load and `k = e_x x l` ahead of it (at
+/// `phi_0 = 0`, `l = +y` and `k = +z`).
 #[derive(Debug, Clone, Serialize)]
 pub struct RingResult {
     pub axial_displacement_m: f64,
-    /// Along the radial load (+y).
+    /// Along the radial load, `l`.
     pub radial_displacement_m: f64,
-    /// Along +z.
+    /// Along `k`.
     pub radial_displacement_perpendicular_m: f64,
-    /// About +z: the tilt in the plane of the radial load.
+    /// About `k`: the tilt in the plane of the radial load.
     pub tilt_rad: f64,
-    /// About +y.
+    /// About `l`.
     pub tilt_perpendicular_rad: f64,
     /// Moment the shaft applies to hold the ring aligned (`inner_race_tilt = "fixed"`), about
-    /// +z and +y, N m; zero when the ring is free to tilt.
+    /// `k` and `l`, N m; zero when the ring is free to tilt.
     pub holding_moment_n_m: f64,
     pub holding_moment_perpendicular_n_m: f64,
+}
+
+impl RingResult {
+    /// The ring's generalised displacement `q` and the holding moment `(M_y, M_z)`, both in
+    /// the bearing frame, expressed in the frame of a load at `angle` (rad) from +y.
+    fn in_load_frame(q: &[f64; RING_DOF], holding: [f64; 2], angle: f64) -> Self {
+        let (s, c) = angle.sin_cos();
+        // Components along l = (c, s) and k = (-s, c) of a (y, z) vector.
+        let along = |y: f64, z: f64| y * c + z * s;
+        let ahead = |y: f64, z: f64| -y * s + z * c;
+        Self {
+            axial_displacement_m: q[0],
+            radial_displacement_m: along(q[1], q[2]),
+            radial_displacement_perpendicular_m: ahead(q[1], q[2]),
+            tilt_rad: ahead(q[3], q[4]),
+            tilt_perpendicular_rad: along(q[3], q[4]),
+            holding_moment_n_m: ahead(holding[0], holding[1]),
+            holding_moment_perpendicular_n_m: along(holding[0], holding[1]),
+        }
+    }
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -109,6 +136,10 @@ pub struct Solution {
     /// Full ball states, for the start of the dynamics.
     #[serde(skip)]
     pub ball_states: Vec<BallState>,
+    /// The inner ring's displacement `(dx, dy, dz, theta_y, theta_z)` in the bearing frame
+    /// (m, rad; the tilts a rotation vector), for the start of the dynamics.
+    #[serde(skip)]
+    pub ring_displacement: [f64; RING_DOF],
 }
 
 impl Solution {
@@ -159,11 +190,14 @@ pub fn solve(model: &Model, op: &OperatingPoint) -> Result<Solution, QuasiStatic
         .map(|j| 2.0 * std::f64::consts::PI * j as f64 / z as f64)
         .collect();
     let half_pitch = 0.5 * model.grooves.pitch_diameter;
-    let centrifugal = model.balls.mass * (0.5 * op.shaft_speed).powi(2) * half_pitch;
+    // The balls orbit at about the mean of the ring speeds.
+    let orbit = 0.5 * (op.shaft_speed + op.outer_race_speed);
+    let centrifugal = model.balls.mass * orbit.powi(2) * half_pitch;
+    let [my, mz] = op.tilting_moment;
     let force_scale = op
         .thrust_load
         .max(op.radial_load)
-        .max(op.tilting_moment.abs() / half_pitch)
+        .max(my.hypot(mz) / half_pitch)
         .max(centrifugal)
         .max(1.0);
     let problem = Problem {
@@ -225,11 +259,10 @@ impl Problem<'_> {
     /// Net force and moment (about the origin) on the inner ring: applied loads plus the
     /// reactions of the ball contacts at the contact points. Returns `(F_x, F_y, F_z, M_y, M_z)`.
     fn ring_residual(&self, q: &[f64], states: &[BallState]) -> [f64; RING_DOF] {
-        let applied_force = Vector3::new(self.op.thrust_load, self.op.radial_load, 0.0);
+        let (applied_force, applied_moment) = self.op.applied_loads(0.0);
         let centre = Vector3::new(q[0], q[1], q[2]);
         let mut force = applied_force;
-        let mut moment =
-            Vector3::new(0.0, 0.0, self.op.tilting_moment) + centre.cross(&applied_force);
+        let mut moment = applied_moment + centre.cross(&applied_force);
         let half_d = 0.5 * self.ctx.ball_diameter;
         for (j, s) in states.iter().enumerate() {
             let (e_r, _) = radial_frame(self.azimuths[j]);
@@ -263,7 +296,8 @@ impl Problem<'_> {
             0.5 * self.geometry.diametral_clearance_m.max(0.0)
         };
         let radial = take_up + deflection(5.0 * self.op.radial_load / z);
-        [axial.max(1e-9), radial, 0.0, 0.0, 0.0]
+        let (s, c) = self.op.radial_load_angle.sin_cos();
+        [axial.max(1e-9), radial * c, radial * s, 0.0, 0.0]
     }
 
     fn solve(&self, max_iterations: u32) -> Result<Solution, QuasiStaticError> {
@@ -313,8 +347,8 @@ impl Problem<'_> {
                 residual: outcome.residual,
                 iterations: outcome.iterations,
                 axial_m: q[0],
-                radial_m: q[1],
-                tilt_rad: q[4],
+                radial_m: q[1].hypot(q[2]),
+                tilt_rad: q[3].hypot(q[4]),
             });
         }
         let states = self.balls(&q, &mut guesses)?;
@@ -328,19 +362,16 @@ impl Problem<'_> {
         Ok(Solution {
             race_control: self.ctx.race_control,
             balls,
-            inner_race: RingResult {
-                axial_displacement_m: q[0],
-                radial_displacement_m: q[1],
-                radial_displacement_perpendicular_m: q[2],
-                tilt_rad: q[4],
-                tilt_perpendicular_rad: q[3],
-                holding_moment_n_m: holding(4),
-                holding_moment_perpendicular_n_m: holding(3),
-            },
+            inner_race: RingResult::in_load_frame(
+                &q,
+                [holding(3), holding(4)],
+                self.op.radial_load_angle,
+            ),
             operating_geometry: self.geometry,
             iterations: outcome.iterations,
             relative_residual: outcome.residual,
             ball_states: states,
+            ring_displacement: q,
         })
     }
 }

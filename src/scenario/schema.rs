@@ -201,27 +201,37 @@ pub struct Materials {
 }
 
 /// The operating point of a single run. A duty cycle (`[cosim]`) varies speed and loads.
-/// Frames: the bearing axis is x; the radial load acts on the inner ring along +y at time 0;
-/// the thrust acts on the inner ring along +x.
+/// Frames: the bearing axis is x, the thrust acts on the inner ring along +x; the radial load
+/// acts on the inner ring in the radial plane (y, z), at `radial_load_angle_deg` from +y
+/// towards +z at time 0; the tilting moment's components are about +y and +z at time 0.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Operating {
     /// Inner ring (shaft) speed about +x, rpm.
     pub shaft_speed_rpm: f64,
-    /// Outer ring speed about +x, rpm.
+    /// Outer ring speed about +x, rpm (0: fixed in the housing; either sign).
     #[serde(default)]
     pub outer_race_speed_rpm: f64,
     /// Axial load on the inner ring along +x, N.
     pub thrust_load_n: f64,
-    /// Radial load on the inner ring along +y at time 0, N.
+    /// Radial load on the inner ring, N, along `radial_load_angle_deg` at time 0.
     pub radial_load_n: f64,
-    /// True: the radial load turns with the shaft (an unbalance); false: fixed in space.
+    /// The radial load's direction at time 0: its angle from +y towards +z (about +x), deg;
+    /// any finite value.
+    #[serde(default)]
+    pub radial_load_angle_deg: f64,
+    /// True: the radial load and the tilting moment turn with the shaft (one rotating
+    /// unbalance); false: both are fixed in space.
     #[serde(default)]
     pub radial_load_rotates_with_shaft: bool,
-    /// Tilting moment on the inner ring about +z (it turns the ring in the x-y plane of the
-    /// radial load), N m.
+    /// Tilting moment on the inner ring about +y at time 0, N m (it turns the ring in the
+    /// x-z plane).
     #[serde(default)]
-    pub tilting_moment_n_m: f64,
+    pub tilting_moment_y_n_m: f64,
+    /// Tilting moment on the inner ring about +z at time 0, N m (it turns the ring in the
+    /// x-y plane, the plane of a radial load at angle 0).
+    #[serde(default)]
+    pub tilting_moment_z_n_m: f64,
     /// Whether the inner ring may tilt. A single angular-contact bearing gives almost no
     /// resistance to tilt about its pressure centre (its contact lines meet there), so a ring
     /// left free tilts under a radial load; on a shaft held by a second bearing it is fixed.
@@ -501,7 +511,10 @@ impl Default for Output {
     }
 }
 
-/// One segment of the duty cycle: an operating point held for a time.
+/// One segment of the duty cycle: an operating point held for a time. The shaft speed and the
+/// thrust and radial loads are the segment's own; the outer ring's speed, the radial load's
+/// direction and the tilting moment are `[operating]`'s unless the segment gives them (the
+/// load's rotation with the shaft and the ring's tilt are always `[operating]`'s).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DutySegment {
@@ -511,6 +524,18 @@ pub struct DutySegment {
     pub shaft_speed_rpm: f64,
     pub thrust_load_n: f64,
     pub radial_load_n: f64,
+    /// Outer ring speed about +x, rpm; `[operating]`'s when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub outer_race_speed_rpm: Option<f64>,
+    /// The radial load's direction at time 0, deg from +y towards +z; `[operating]`'s when
+    /// absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub radial_load_angle_deg: Option<f64>,
+    /// Tilting moment about +y and about +z at time 0, N m; each `[operating]`'s when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tilting_moment_y_n_m: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tilting_moment_z_n_m: Option<f64>,
 }
 
 /// When the cage's life ends: the first criterion reached. Absent criteria are not checked.

@@ -477,7 +477,23 @@ fn check_operating(c: &mut Checker<'_>, o: &Operating) {
     check_speed(c, "operating.outer_race_speed_rpm", o.outer_race_speed_rpm);
     c.non_negative("operating.thrust_load_n", o.thrust_load_n);
     c.non_negative("operating.radial_load_n", o.radial_load_n);
-    c.finite("operating.tilting_moment_n_m", o.tilting_moment_n_m);
+    check_angle(
+        c,
+        "operating.radial_load_angle_deg",
+        o.radial_load_angle_deg,
+    );
+    c.finite("operating.tilting_moment_y_n_m", o.tilting_moment_y_n_m);
+    c.finite("operating.tilting_moment_z_n_m", o.tilting_moment_z_n_m);
+}
+
+/// A direction in the radial plane: any finite angle (it is taken modulo a turn).
+fn check_angle(c: &mut Checker<'_>, key: &str, deg: f64) {
+    c.require(
+        deg.is_finite(),
+        key,
+        deg,
+        "a finite angle in degrees from +y towards +z (any value; 360 is a full turn)",
+    );
 }
 
 /// Speeds beyond 10^6 rpm are no bearing's; the bound keeps later arithmetic finite.
@@ -687,6 +703,20 @@ fn check_cosim(c: &mut Checker<'_>, s: &Scenario) {
         check_speed(c, &format!("{p}.shaft_speed_rpm"), seg.shaft_speed_rpm);
         c.non_negative(&format!("{p}.thrust_load_n"), seg.thrust_load_n);
         c.non_negative(&format!("{p}.radial_load_n"), seg.radial_load_n);
+        if let Some(rpm) = seg.outer_race_speed_rpm {
+            check_speed(c, &format!("{p}.outer_race_speed_rpm"), rpm);
+        }
+        if let Some(deg) = seg.radial_load_angle_deg {
+            check_angle(c, &format!("{p}.radial_load_angle_deg"), deg);
+        }
+        for (key, moment) in [
+            ("tilting_moment_y_n_m", seg.tilting_moment_y_n_m),
+            ("tilting_moment_z_n_m", seg.tilting_moment_z_n_m),
+        ] {
+            if let Some(m) = moment {
+                c.finite(&format!("{p}.{key}"), m);
+            }
+        }
     }
     c.count_range("cosim.repeat_duty_cycle", co.repeat_duty_cycle, 1, 100_000);
     c.positive("cosim.default_duration_h", co.default_duration_h);

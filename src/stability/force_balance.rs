@@ -17,8 +17,9 @@
 //! that balances the land's friction, which for a land turning faster than the cage acts
 //! against the whirl.
 //!
-//! **Load frame.** `l` the direction of the radial load (turning with the shaft when the
-//! scenario says so; +y for a fixed load or none), `k = s x × l`. The pockets' resultant
+//! **Load frame.** `l` the direction of the radial load, at its angle at time 0 from +y plus
+//! its rotation (with the shaft when the scenario says so; fixed otherwise, or when there is
+//! no radial load nor moment to turn), `k = s x × l`. The pockets' resultant
 //! and the whirl direction expressed in it: a whirl locked to the load has a whirl direction
 //! that stays put in this frame (coherence near 1); a whirl with the ball set turns through
 //! it (coherence near 0).
@@ -41,6 +42,7 @@
 //! pocket impacts count), after the start-up transient.
 
 use crate::dynamics::observe::{Sample, Sink, StepEvent};
+use crate::model::LoadDirection;
 use nalgebra::Vector2;
 use serde::Serialize;
 use std::f64::consts::TAU;
@@ -53,14 +55,14 @@ pub const BINS: usize = 12;
 pub struct ForceBalanceSink {
     transient_end: f64,
     cage_mass: f64,
-    /// Speed of the radial load's direction about +x, rad/s (0 for a fixed load).
-    load_speed: f64,
+    /// The radial load's direction.
+    load: LoadDirection,
     /// +1 or -1: the shaft's sense of rotation about +x.
     sense: f64,
     /// Diametral pocket clearance, m (the scenario's validation keeps it above 0).
     pocket_clearance: f64,
     /// The quasi-static solution's excursion, m, and its balls' orbital speeds relative to
-    /// their mean (ball `j` at `j 360 / z` deg ahead of the load).
+    /// their mean (ball `j` at azimuth `j 360 / z` deg from +y).
     kinematic_excursion: f64,
     kinematic_speeds: Vec<f64>,
     time: f64,
@@ -138,22 +140,23 @@ pub struct ForceBalance {
     /// speed for its place in the load zone, no cage): the prediction before the run,
     /// dimensionless.
     pub kinematic_ball_excursion_over_pocket_play: f64,
-    /// The quasi-static solution's orbital speeds relative to their mean, ball `j` at
-    /// `j 360 / z` deg ahead of the load, dimensionless: the pattern the balls would follow
-    /// without a cage.
+    /// The quasi-static solution's orbital speeds relative to their mean, ball `j` at azimuth
+    /// `j 360 / z` deg from +y, which is `j 360 / z` less the load's angle at time 0 ahead of
+    /// the load (`operating.radial_load_angle_deg`), dimensionless: the pattern the balls
+    /// would follow without a cage.
     pub kinematic_orbital_speed_by_ball: Vec<f64>,
 }
 
 impl ForceBalanceSink {
-    /// `transient_end` (s) starts the means; `cage_mass` (kg); `load_speed` (rad/s) the radial
-    /// load's direction's speed (0 for a fixed load or none); `shaft_speed` (rad/s) for the
+    /// `transient_end` (s) starts the means; `cage_mass` (kg); `load` the radial load's
+    /// direction ([`crate::model::OperatingPoint::load_direction`]); `shaft_speed` (rad/s) for the
     /// sense of rotation; `pocket_clearance` (m) diametral; `kinematic_excursion` (m) the
     /// quasi-static solution's ([`excursion`]) and `kinematic_speeds` its balls' relative
     /// orbital speeds.
     pub fn new(
         transient_end: f64,
         cage_mass: f64,
-        load_speed: f64,
+        load: LoadDirection,
         shaft_speed: f64,
         pocket_clearance: f64,
         kinematic_excursion: f64,
@@ -162,7 +165,7 @@ impl ForceBalanceSink {
         Self {
             transient_end,
             cage_mass,
-            load_speed,
+            load,
             sense: if shaft_speed < 0.0 { -1.0 } else { 1.0 },
             pocket_clearance,
             kinematic_excursion,
@@ -202,7 +205,7 @@ impl ForceBalanceSink {
         let whirl = self.whirl_in_load_frame / t;
         let harmonic = first_harmonic(&speed_pattern);
         let radius = self.orbit_radius / self.ball_time.max(f64::MIN_POSITIVE);
-        let excursion = excursion(harmonic, mean_speed, radius, self.load_speed);
+        let excursion = excursion(harmonic, mean_speed, radius, self.load.speed);
         let play = 0.5 * self.pocket_clearance;
         ForceBalance {
             averaged_over_s: self.time,
@@ -302,7 +305,7 @@ impl Sink for ForceBalanceSink {
         let dt = event.step;
         let s = self.sense;
         let state = event.state;
-        let load_angle = self.load_speed * event.time;
+        let load_angle = self.load.angle(event.time);
         let load = Vector2::new(load_angle.cos(), load_angle.sin());
         let centre = radial(&state.cage.position);
         let e = centre.norm();
@@ -360,23 +363,23 @@ mod tests {
     /// direction 1 % faster than the mean drives its pocket forward with half that friction,
     /// a ball opposite 1 % slower is driven by its pocket with the other half (so the couple
     /// leaves the cage's spin alone while their resultant holds the whirl). The balance must
-    /// read each of these numbers back.
-    fn run(whirl: f64, load_speed: f64) -> ForceBalance {
+    /// read each of these numbers back. The whole construction, load and whirl, is turned by
+    /// the load's angle at time 0; the balls sit `ball_offset` (rad) ahead of the load.
+    fn run(whirl: f64, load: LoadDirection, ball_offset: f64) -> ForceBalance {
         let mu = 0.15;
         let centripetal = MASS * RADIUS * whirl * whirl;
-        let mut sink =
-            ForceBalanceSink::new(0.0, MASS, load_speed, 6650.0, 0.25e-3, 0.0, Vec::new());
+        let mut sink = ForceBalanceSink::new(0.0, MASS, load, 6650.0, 0.25e-3, 0.0, Vec::new());
         let mut state = State::at_rest(2);
         let dt = 1e-6;
         for i in 1..=20_000 {
             let time = i as f64 * dt;
-            let (s, c) = (whirl * time).sin_cos();
+            let (s, c) = (load.angle_at_zero + whirl * time).sin_cos();
             let n = Vector3::new(0.0, c, s);
             let t = Vector3::new(0.0, -s, c);
             state.time = time;
             state.cage.position = RADIUS * n;
             state.cage.velocity = RADIUS * whirl * t;
-            let (sl, cl) = (load_speed * time).sin_cos();
+            let (sl, cl) = (load.angle(time) + ball_offset).sin_cos();
             let mut pockets = [PocketOutput::default(); 2];
             for (j, sign) in [1.0, -1.0].into_iter().enumerate() {
                 let r = sign * Vector3::new(0.0, cl, sl);
@@ -402,13 +405,20 @@ mod tests {
         sink.balance()
     }
 
+    fn rotating(speed: f64) -> LoadDirection {
+        LoadDirection {
+            angle_at_zero: 0.0,
+            speed,
+        }
+    }
+
     /// Tolerance 1e-9 relative: the construction is exact, the sums round.
     #[test]
     fn a_constructed_whirl_reads_its_balance() {
         let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * b.abs().max(1e-12);
         let whirl = 6650.0;
         let c = MASS * RADIUS * whirl * whirl;
-        let b = run(whirl, whirl);
+        let b = run(whirl, rotating(whirl), 0.0);
         assert!(close(b.centripetal_n, c), "{} vs {c}", b.centripetal_n);
         assert!(close(b.land_radial_n, -c));
         assert!(close(b.land_tangential_n, -0.15 * c));
@@ -445,7 +455,69 @@ mod tests {
         // turns through 75 rad of the load's frame, so the length of its mean there is at
         // most 2 / 75 = 0.027 (the mean of a unit vector turning uniformly through an angle
         // A is at most 2 / A long).
-        let b = run(2900.0, 6650.0);
+        let b = run(2900.0, rotating(6650.0), 0.0);
         assert!(b.whirl_load_coherence < 0.027, "{}", b.whirl_load_coherence);
+    }
+
+    /// The same construction turned by 1 rad (the load's angle at time 0, and the whirl with
+    /// it) reads the same balance and the same patterns, measured from the load's actual
+    /// direction. The balls sit mid-bin (15 deg ahead of the load), so rounding cannot move
+    /// one across a bin's edge. Tolerance 1e-9 of each quantity's scale: the sums round
+    /// differently; patterns measured from +y instead of the load would put each ball's drive
+    /// two bins away and fail by far.
+    #[test]
+    fn a_turned_load_gives_the_same_balance_and_patterns() {
+        let whirl = 6650.0;
+        let scale = MASS * RADIUS * whirl * whirl;
+        let mid_bin = 0.5 * TAU / BINS as f64;
+        let a = run(whirl, rotating(whirl), mid_bin);
+        let b = run(
+            whirl,
+            LoadDirection {
+                angle_at_zero: 1.0,
+                speed: whirl,
+            },
+            mid_bin,
+        );
+        let close = |x: f64, y: f64, s: f64| (x - y).abs() <= 1e-9 * s;
+        for (what, x, y) in [
+            ("land radial", a.land_radial_n, b.land_radial_n),
+            ("land tangential", a.land_tangential_n, b.land_tangential_n),
+            (
+                "pockets along load",
+                a.pockets_along_load_n,
+                b.pockets_along_load_n,
+            ),
+            (
+                "pockets ahead of load",
+                a.pockets_ahead_of_load_n,
+                b.pockets_ahead_of_load_n,
+            ),
+        ] {
+            assert!(close(x, y, scale), "{what}: {x} vs {y}");
+        }
+        assert!(
+            (a.whirl_angle_ahead_of_load_deg - b.whirl_angle_ahead_of_load_deg).abs() < 1e-6,
+            "whirl angle {} vs {}",
+            a.whirl_angle_ahead_of_load_deg,
+            b.whirl_angle_ahead_of_load_deg
+        );
+        for i in 0..BINS {
+            let (x, y) = (
+                a.pocket_drive_by_load_angle_n[i],
+                b.pocket_drive_by_load_angle_n[i],
+            );
+            assert!(close(x, y, scale), "drive bin {i}: {x} vs {y}");
+            let (x, y) = (
+                a.orbital_speed_by_load_angle[i],
+                b.orbital_speed_by_load_angle[i],
+            );
+            assert!(close(x, y, 1.0), "speed bin {i}: {x} vs {y}");
+            let (x, y) = (
+                a.pocket_drive_by_whirl_angle_n[i],
+                b.pocket_drive_by_whirl_angle_n[i],
+            );
+            assert!(close(x, y, scale), "whirl drive bin {i}: {x} vs {y}");
+        }
     }
 }
