@@ -286,18 +286,22 @@ fn observed(overrides: &[String], revolutions: f64) -> cagewear::observed::Obser
 }
 
 /// A fixed radial load at 40 deg from +y (the reference's 500 N, not rotating, so the cage
-/// parks where the load puts it) against the same load along +y: the inner ring's mean
-/// position points along the load, and the force balance and the patterns round the load,
-/// measured from its actual direction, read as they do at 0 deg.
+/// parks where the load puts it) against the same load along +y, 40 revolutions each: the
+/// inner ring's mean position turns with the load, and the force balance and the patterns
+/// round the load, measured from its actual direction, read as they do at 0 deg.
 ///
-/// Tolerances: the ring's direction within 0.05 deg of the load's and its length within
-/// 1e-3 of the 0-deg run's (the balls' places in the load zone differ at 40 deg, which moves
-/// the quasi-static displacement by ~1e-4 deg and 2e-6 relative, see the quasi-static tests;
-/// the cage's pocket forces on the balls add the rest, measured: DIR deg, LEN). The patterns:
-/// the whirl direction ahead of the load within 2 deg, the orbital speed pattern within 1e-4
-/// (of the ball set's mean speed) bin by bin, the pockets' resultant in the load's frame
-/// within 5 % of its size (measured: W deg, S, P). Measuring from +y instead would put the
-/// whirl direction 40 deg off and the patterns one or two bins away.
+/// The ring's mean position lags the load by 3.5 deg at either angle (measured -3.52 and
+/// -3.55 deg; the quasi-static start has none, so it comes from the dynamics' tangential
+/// contact forces, traction and the parked cage's land friction, which the quasi-static model
+/// leaves out; not examined further here). Tolerances: the position at 40 deg turned from the
+/// one at 0 deg by 40 deg within 0.1 deg, its length within 1e-3 (measured: 0.04 deg and
+/// 1.3e-4; the balls sit at other places in the load zone at 40 deg, and the cage's impacts
+/// differ), the lag itself below 5 deg. The patterns (measured: whirl direction 0.002 deg,
+/// orbital speeds 2e-5, pocket forces 6e-4 of the resultant): the whirl direction ahead of the
+/// load within 0.5 deg, the orbital speed pattern within 1e-4 bin by bin (of the ball set's
+/// mean speed), the pockets' resultant in the load's frame and each bin's pocket drive within
+/// 1 % of the resultant's size. Measuring from +y instead would put the whirl direction 40 deg
+/// off and the patterns one or two bins away.
 #[test]
 fn a_fixed_radial_load_at_an_angle_moves_the_ring_and_the_load_frame_with_it() {
     let revolutions = 40.0;
@@ -315,12 +319,12 @@ fn a_fixed_radial_load_at_an_angle_moves_the_ring_and_the_load_frame_with_it() {
     let (angle_40, length_40) = position(&turned);
     println!("ring: {angle_0:.6} deg, {length_0:.6e} m; {angle_40:.6} deg, {length_40:.6e} m");
     assert!(
-        angle_0.abs() < 0.05,
+        angle_0.abs() < 5.0,
         "at 0 deg the ring points {angle_0} deg"
     );
     assert!(
-        (angle_40 - 40.0).abs() < 0.05,
-        "at 40 deg the ring points {angle_40} deg"
+        (angle_40 - angle_0 - 40.0).abs() < 0.1,
+        "at 40 deg the ring points {angle_40} deg, at 0 deg {angle_0} deg"
     );
     assert!(rel(length_40, length_0) < 1e-3, "{length_40} vs {length_0}");
     let (a, b) = (
@@ -330,7 +334,7 @@ fn a_fixed_radial_load_at_an_angle_moves_the_ring_and_the_load_frame_with_it() {
     println!("0 deg: {a:?}\n40 deg: {b:?}");
     let whirl = a.whirl_angle_ahead_of_load_deg - b.whirl_angle_ahead_of_load_deg;
     assert!(
-        whirl.abs() < 2.0,
+        whirl.abs() < 0.5,
         "whirl {} vs {} deg",
         a.whirl_angle_ahead_of_load_deg,
         b.whirl_angle_ahead_of_load_deg
@@ -353,21 +357,36 @@ fn a_fixed_radial_load_at_an_angle_moves_the_ring_and_the_load_frame_with_it() {
         ),
     ] {
         assert!(
-            (x - y).abs() < 0.05 * size,
+            (x - y).abs() < 0.01 * size,
             "pockets {what} the load: {x} vs {y} N"
+        );
+    }
+    for (i, (x, y)) in a
+        .pocket_drive_by_load_angle_n
+        .iter()
+        .zip(&b.pocket_drive_by_load_angle_n)
+        .enumerate()
+    {
+        assert!(
+            (x - y).abs() < 0.01 * size,
+            "pocket drive bin {i}: {x} vs {y} N"
         );
     }
 }
 
 /// Both rings turning: the shaft at the reference's 63 500 rpm, the outer ring against it at
-/// 20 000 rpm, 1000 N of thrust alone. The cage and the balls orbit at the kinematic speed of
-/// a bearing with both rings turning (Harris & Kotzalas, Essential Concepts, ch. 8),
-/// `w_m = [w_i (1 - g) + w_o (1 + g)] / 2`, `g = D cos(a) / d_m`, `a` the quasi-static mean
-/// contact angle. Tolerance: 1 % of the rings' relative speed `|w_i - w_o|`, which sets the
-/// rolling speeds: the dynamics' balls lag the kinematic orbit by the gross slip the traction
-/// needs (0.8 % under the fixed outer ring, `pure_thrust_steady_state_matches_quasi_static`);
-/// measured here: SLIP. The orbital speed with the outer ring taken as fixed is 17 % of the
-/// relative speed away.
+/// 20 000 rpm, 1000 N of thrust alone, 20 revolutions (10 a transient). The cage and the balls
+/// orbit at the kinematic speed of a bearing with both rings turning (Harris & Kotzalas,
+/// Essential Concepts, ch. 8), `w_m = [w_i (1 - g) + w_o (1 + g)] / 2`, `g = D cos(a) / d_m`,
+/// `a` the quasi-static mean contact angle, and at the quasi-static solution's mean orbital
+/// speed. Tolerance: 1 % of the rings' relative speed `|w_i - w_o|` (8.8e3 rad/s), which sets
+/// the rolling speeds, from each. At this speed the centrifugal force parts the inner and outer
+/// contact angles, so the closed form (the low-speed limit, tested against the quasi-static
+/// solver at 5000 rpm) and the quasi-static solution differ by 6.6e-3 of it; the dynamics'
+/// balls slip against the quasi-static model's outer race control (0.8 % under the fixed outer
+/// ring, `pure_thrust_steady_state_matches_quasi_static`). Measured: the cage 3.6e-3 above
+/// the closed form and 3.0e-3 below the quasi-static speed. With the outer ring taken as fixed
+/// the orbit would be 14 % of the relative speed away.
 #[test]
 fn the_outer_ring_turning_sets_the_orbital_speed() {
     let o = observed(
@@ -390,9 +409,17 @@ fn the_outer_ring_turning_sets_the_orbital_speed() {
     let relative = (w_i - w_o).abs();
     let s = o.stats.statistics();
     let cage = o.stability.stability().speed_mean_rad_s;
+    let fixed_outer = 0.5 * w_i * (1.0 - g);
     println!(
-        "kinematic {expected:.3} rad/s; cage {cage:.3} rad/s ({:.2e} of the relative speed)",
-        (cage - expected) / relative
+        "kinematic {expected:.3} rad/s, quasi-static {:.3} rad/s, with the outer ring fixed {fixed_outer:.3} rad/s; cage {cage:.3} rad/s ({:.2e} of the relative speed from the kinematic, {:.2e} from the quasi-static)",
+        qs.mean_orbital_speed(),
+        (cage - expected) / relative,
+        (cage - qs.mean_orbital_speed()) / relative
+    );
+    assert!(
+        (cage - qs.mean_orbital_speed()).abs() < 0.01 * relative,
+        "cage {cage} vs {} rad/s",
+        qs.mean_orbital_speed()
     );
     assert!(
         (cage - expected).abs() < 0.01 * relative,

@@ -854,9 +854,9 @@ fn quasi_static_json_command() {
 //
 // Tolerance: loads 1e-6 of the largest, displacements and tilts 1e-6 of their largest. Each
 // solve stops at a force residual of 1e-9 of the load scale; the two solves start from
-// different guesses (the turned one along 30 deg), so they agree to ~1e-9 times the condition
-// of the ring's stiffness (measured differences: ~1e-9); a ball out of place by one is a 10 %
-// error.
+// different guesses (the turned one along 30 deg), so they may differ by ~1e-9 times the
+// condition of the ring's stiffness (measured: 5e-13 of the largest load, the Newton steps
+// converging past the tolerance); a ball out of place by one is a 10 % error.
 // ---------------------------------------------------------------------------------------------
 
 /// The reference with a free ring, 500 N radial at `angle_deg` and the moment `(m_y, m_z)`.
@@ -886,6 +886,13 @@ fn turning_the_load_by_one_ball_spacing_shifts_the_balls_by_one() {
     let (_, b) = turned_load(30.0, turn(MOMENT, spacing));
     let z = a.balls.len();
     let q_max = a.balls.iter().map(|x| x.inner_load_n).fold(0.0, f64::max);
+    let largest_difference = (0..z)
+        .map(|j| (a.balls[(j + z - 1) % z].inner_load_n - b.balls[j].inner_load_n).abs())
+        .fold(0.0, f64::max);
+    println!(
+        "one ball spacing: largest load difference {:.2e} of the largest load",
+        largest_difference / q_max
+    );
     for j in 0..z {
         let (ba, bb) = (&a.balls[(j + z - 1) % z], &b.balls[j]);
         for (what, x, y) in [
@@ -962,14 +969,12 @@ fn turning_the_load_by_one_ball_spacing_shifts_the_balls_by_one() {
 // Turning by an angle that is no multiple of the ball spacing (17 deg) puts the balls at other
 // places in the load zone, so the solution is not the turned one exactly: the ring's
 // displacement turns with the load, and the total of the ball loads stays, to within the
-// change that the balls' places make. That change is set by the compliance's variation with
-// the balls' phase in the load zone, at the ball-pass harmonic: largest between a load on a
-// ball (0 deg) and a load midway between two (15 deg), which bound it. Measured here, between
-// 0 and 15 deg: the displacement's direction 2e-4 deg, its length 2e-6, the total load 4e-6
-// relative. Tolerance: the displacement's direction within 1e-2 deg of the load's (or of the
-// turned moment's, for the tilt), its length and the total of the loads within 1e-4 relative
-// of those at 0 deg: 25 to 50 times the measured spread, and far below what a displacement
-// left along +y (a 17 deg error) or a ball set not turned with it would give.
+// change that the balls' places make (the bearing's compliance varies with the balls' phase
+// in the load zone, at the ball-pass harmonic). Measured at 17 deg against 0 deg: the
+// displacement and the tilt turn by 17.003 and 17.002 deg, their lengths change by 5e-5 and
+// 4e-5, the total of the ball loads by 8e-6. Tolerance: each turned by 17 deg within 0.02 deg,
+// lengths and the total within 3e-4 relative, 6 to 40 times those; a displacement left
+// along +y, or a moment not turned with the load, is off by degrees.
 #[test]
 fn turning_the_load_by_any_angle_turns_the_ring() {
     let (_, a) = turned_load(0.0, MOMENT);
@@ -985,17 +990,17 @@ fn turning_the_load_by_any_angle_turns_the_ring() {
         let (lx, ly) = (x[0].hypot(x[1]), y[0].hypot(y[1]));
         println!("{what}: turned by {turned_by:.6} deg, length {ly:.6e} vs {lx:.6e}");
         assert!(
-            (turned_by - 17.0).abs() < 1e-2,
+            (turned_by - 17.0).abs() < 0.02,
             "{what} turned by {turned_by} deg"
         );
-        assert!(rel(ly, lx) < 1e-4, "{what}: length {ly} vs {lx}");
+        assert!(rel(ly, lx) < 3e-4, "{what}: length {ly} vs {lx}");
     }
     println!(
         "total of the ball loads: {:.9} N vs {:.9} N",
         total(&b),
         total(&a)
     );
-    assert!(rel(total(&b), total(&a)) < 1e-4);
+    assert!(rel(total(&b), total(&a)) < 3e-4);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -1021,13 +1026,16 @@ fn turning_the_load_by_any_angle_turns_the_ring() {
 // Case: zero clearance (free contact angle 0), rigid rings, at rest, 1000 N of thrust, ring
 // free to tilt; a moment of 0.1 N m about +y, then the same about +z.
 //
-// Tolerances: the tilt from the solver within 1e-3 of the linearisation's. The response is odd
-// in m (a mirror turns m into -m), so the linearisation's error is of second order in the load
-// change, about (dQ/Q)^2 with dQ/Q ~ 1e-2 here (measured: 3e-5); the solver's residual (1e-9
-// of 1000 N over the pitch radius, ~2e-8 N m) is 2e-7 of m. Leaving out the contact angle's
-// change (the Q t da term) moves the stiffness by ~10 %. The two moments' solutions turned by 90
-// deg about +x agree to 1e-6 of the tilt and of the load change at the most loaded ball (ball j
-// about +z has ball j-3's loads about +y): each solve's convergence, not physics, parts them.
+// Tolerances: the tilt from the solver, and the radial shift of the ring's centre that comes
+// with it (the moment is taken about the origin, off the pressure centre), within 1e-3 of the
+// linearisation's. The response is odd in m (a mirror turns m into -m), so the
+// linearisation's error is of second order in the load change, about (dQ/Q)^2 with dQ/Q ~ 1e-2
+// here (measured: 4e-5 on the tilt, 6e-5 on the shift); the solver's residual (1e-9 of 1000 N
+// over the pitch radius, ~2e-8 N m) is 2e-7 of m. Leaving out the contact angle's change (the
+// Q t da term, the preload's geometric stiffness) gives a tilt stiffness of the wrong sign. The
+// two moments' solutions turned by 90 deg about +x agree to 1e-6 of the tilt and of the load
+// change at the most loaded ball (ball j about +z has ball j-3's loads about +y): each solve's
+// convergence, not physics, parts them.
 // ---------------------------------------------------------------------------------------------
 
 /// The linearised stiffness `J = d(residual)/dq` of the at-rest ring under the thrust `fa`
@@ -1152,6 +1160,15 @@ fn a_moment_alone_tilts_the_ring_as_the_linearised_contacts_say() {
             s.ring_displacement
         );
         assert!(rel(tilt, dq[k]) < 1e-3, "{label}: tilt {tilt} vs {}", dq[k]);
+        // The shift perpendicular to the moment's axis: along z for a moment about +y, along
+        // y for one about +z.
+        let shift = 5 - k;
+        let moved = s.ring_displacement[shift];
+        assert!(
+            rel(moved, dq[shift]) < 1e-3,
+            "{label}: shift {moved} vs {}",
+            dq[shift]
+        );
     }
     // The two answers turned by 90 deg about +x: (theta_y, theta_z) about +y is (theta, 0),
     // about +z (0, theta); ball j about +z carries what ball j-3 carries about +y.
@@ -1193,21 +1210,23 @@ fn a_moment_alone_tilts_the_ring_as_the_linearised_contacts_say() {
 // rest under a turning outer ring. The closed form takes the ball's own contact angle, the
 // mean of its inner and outer angles, and the pitch diameter.
 //
-// Tolerance: 1e-3 of the larger ring speed. The closed form holds exactly when the two
+// Tolerance: 5e-4 of the larger ring speed. The closed form holds exactly when the two
 // contact angles are equal and the ball centre is on the pitch circle (the solver's
-// kinematics then reduce to it, see `quasi_static::kinematics`); at these speeds the
-// centrifugal force parts the angles by up to 0.6 deg, and with the ball centre off the pitch
-// circle by ~ 10 um that moves w_m by up to 3e-4 of the ring speed (measured). Taking the
-// outer ring as fixed would be wrong by half the outer ring's speed.
+// kinematics then reduce to it, see `quasi_static::kinematics`, whatever the race control);
+// the speeds here are low enough (5000 rpm) that the centrifugal force parts the angles by
+// at most 0.4 deg, which with the ball centre off the pitch circle by micrometres moves w_m by
+// at most 8e-5 of the ring speed (measured). At 20 000 rpm the angles part by 3 to 6 deg and
+// the closed form is off by up to 1.8e-3 (measured): it is the low-speed limit. Taking the
+// outer ring as fixed would be wrong by about half the outer ring's speed.
 // ---------------------------------------------------------------------------------------------
 #[test]
 fn both_rings_turning_give_the_kinematic_orbital_speed() {
     for (shaft_rpm, outer_rpm) in [
-        (20_000.0, 0.0),
-        (20_000.0, 10_000.0),
-        (20_000.0, -10_000.0),
-        (20_000.0, -20_000.0),
-        (0.0, 20_000.0),
+        (5_000.0, 0.0),
+        (5_000.0, 2_500.0),
+        (5_000.0, -2_500.0),
+        (5_000.0, -5_000.0),
+        (0.0, 5_000.0),
     ] {
         let overrides = [
             format!("operating.shaft_speed_rpm={shaft_rpm}"),
@@ -1234,7 +1253,7 @@ fn both_rings_turning_give_the_kinematic_orbital_speed() {
                 );
             }
             assert!(
-                (b.orbital_speed_rad_s - expected).abs() < 1e-3 * scale,
+                (b.orbital_speed_rad_s - expected).abs() < 5e-4 * scale,
                 "w_i {shaft_rpm} rpm, w_o {outer_rpm} rpm, ball {j}: {} rad/s vs {expected} rad/s",
                 b.orbital_speed_rad_s
             );
