@@ -52,12 +52,14 @@ fn main() {
         recorder.begin_run(RunInfo {
             epoch: 0,
             transient_end: model.run.transient_revolutions * shaft_period(&setup),
+            period: shaft_period(&setup),
             land_clearance_radial: 0.5 * setup.land_clearance,
+            load_angle_at_zero: setup.params.operating.radial_load_angle,
         });
         let observed = run_observed(&model, &setup, &setup.start, revolutions, &mut recorder);
         let report = observed.outcome.expect("run").0;
         recorder.end_run(report.simulated_time_s).expect("end");
-        recorder.finish(&[]).expect("finish");
+        recorder.finish(&[], None).expect("finish");
         start.elapsed().as_secs_f64()
     };
     // Alternate, and keep each one's best of two (the machine's noise is one-sided).

@@ -261,3 +261,175 @@ fn print_energy_drift() {
         eprintln!("rtol {rtol:.0e}: drift {:.3e}", energy_drift(rtol, 2.0));
     }
 }
+
+fn rel(a: f64, b: f64) -> f64 {
+    ((a - b) / b).abs()
+}
+
+/// The fast loop of the reference with `overrides`, `revolutions` long (the first half a
+/// transient), with every standard observer.
+fn observed(overrides: &[String], revolutions: f64) -> cagewear::observed::Observed {
+    let mut settings = vec![format!("run.transient_revolutions={}", 0.5 * revolutions)];
+    settings.extend(overrides.iter().cloned());
+    let settings: Vec<&str> = settings.iter().map(String::as_str).collect();
+    let m = model(&settings);
+    let setup = Setup::new(&m, &m.operating).unwrap();
+    let observed = cagewear::observed::run_observed(
+        &m,
+        &setup,
+        &setup.start,
+        revolutions,
+        &mut cagewear::dynamics::observe::Fanout { sinks: vec![] },
+    );
+    observed.outcome.as_ref().unwrap();
+    observed
+}
+
+/// A fixed radial load at 40 deg from +y (the reference's 500 N, not rotating, so the cage
+/// parks where the load puts it) against the same load along +y, 40 revolutions each: the
+/// inner ring's mean position turns with the load, and the force balance and the patterns
+/// round the load, measured from its actual direction, read as they do at 0 deg.
+///
+/// The ring's mean position lags the load by 3.5 deg at either angle (measured -3.52 and
+/// -3.55 deg; the quasi-static start has none, so it comes from the dynamics' tangential
+/// contact forces, traction and the parked cage's land friction, which the quasi-static model
+/// leaves out; not examined further here). Tolerances: the position at 40 deg turned from the
+/// one at 0 deg by 40 deg within 0.1 deg, its length within 1e-3 (measured: 0.04 deg and
+/// 1.3e-4; the balls sit at other places in the load zone at 40 deg, and the cage's impacts
+/// differ), the lag itself below 5 deg. The patterns (measured: whirl direction 0.002 deg,
+/// orbital speeds 2e-5, pocket forces 6e-4 of the resultant): the whirl direction ahead of the
+/// load within 0.5 deg, the orbital speed pattern within 1e-4 bin by bin (of the ball set's
+/// mean speed), the pockets' resultant in the load's frame and each bin's pocket drive within
+/// 1 % of the resultant's size. Measuring from +y instead would put the whirl direction 40 deg
+/// off and the patterns one or two bins away.
+#[test]
+fn a_fixed_radial_load_at_an_angle_moves_the_ring_and_the_load_frame_with_it() {
+    let revolutions = 40.0;
+    let fixed = "operating.radial_load_rotates_with_shaft=false".to_string();
+    let along_y = observed(std::slice::from_ref(&fixed), revolutions);
+    let turned = observed(
+        &[fixed, "operating.radial_load_angle_deg=40".to_string()],
+        revolutions,
+    );
+    let position = |o: &cagewear::observed::Observed| {
+        let p = o.stats.statistics().inner_race_position_mean_m;
+        (p[2].atan2(p[1]).to_degrees(), p[1].hypot(p[2]))
+    };
+    let (angle_0, length_0) = position(&along_y);
+    let (angle_40, length_40) = position(&turned);
+    println!("ring: {angle_0:.6} deg, {length_0:.6e} m; {angle_40:.6} deg, {length_40:.6e} m");
+    assert!(
+        angle_0.abs() < 5.0,
+        "at 0 deg the ring points {angle_0} deg"
+    );
+    assert!(
+        (angle_40 - angle_0 - 40.0).abs() < 0.1,
+        "at 40 deg the ring points {angle_40} deg, at 0 deg {angle_0} deg"
+    );
+    assert!(rel(length_40, length_0) < 1e-3, "{length_40} vs {length_0}");
+    let (a, b) = (
+        along_y.force_balance.balance(),
+        turned.force_balance.balance(),
+    );
+    println!("0 deg: {a:?}\n40 deg: {b:?}");
+    let whirl = a.whirl_angle_ahead_of_load_deg - b.whirl_angle_ahead_of_load_deg;
+    assert!(
+        whirl.abs() < 0.5,
+        "whirl {} vs {} deg",
+        a.whirl_angle_ahead_of_load_deg,
+        b.whirl_angle_ahead_of_load_deg
+    );
+    for (i, (x, y)) in a
+        .orbital_speed_by_load_angle
+        .iter()
+        .zip(&b.orbital_speed_by_load_angle)
+        .enumerate()
+    {
+        assert!((x - y).abs() < 1e-4, "orbital speed bin {i}: {x} vs {y}");
+    }
+    let size = a.pockets_along_load_n.hypot(a.pockets_ahead_of_load_n);
+    for (what, x, y) in [
+        ("along", a.pockets_along_load_n, b.pockets_along_load_n),
+        (
+            "ahead",
+            a.pockets_ahead_of_load_n,
+            b.pockets_ahead_of_load_n,
+        ),
+    ] {
+        assert!(
+            (x - y).abs() < 0.01 * size,
+            "pockets {what} the load: {x} vs {y} N"
+        );
+    }
+    for (i, (x, y)) in a
+        .pocket_drive_by_load_angle_n
+        .iter()
+        .zip(&b.pocket_drive_by_load_angle_n)
+        .enumerate()
+    {
+        assert!(
+            (x - y).abs() < 0.01 * size,
+            "pocket drive bin {i}: {x} vs {y} N"
+        );
+    }
+}
+
+/// Both rings turning: the shaft at the reference's 63 500 rpm, the outer ring against it at
+/// 20 000 rpm, 1000 N of thrust alone, 20 revolutions (10 a transient). The cage and the balls
+/// orbit at the kinematic speed of a bearing with both rings turning (Harris & Kotzalas,
+/// Essential Concepts, ch. 8), `w_m = [w_i (1 - g) + w_o (1 + g)] / 2`, `g = D cos(a) / d_m`,
+/// `a` the quasi-static mean contact angle, and at the quasi-static solution's mean orbital
+/// speed. Tolerance: 1 % of the rings' relative speed `|w_i - w_o|` (8.8e3 rad/s), which sets
+/// the rolling speeds, from each. At this speed the centrifugal force parts the inner and outer
+/// contact angles, so the closed form (the low-speed limit, tested against the quasi-static
+/// solver at 5000 rpm) and the quasi-static solution differ by 6.6e-3 of it; the dynamics'
+/// balls slip against the quasi-static model's outer race control (0.8 % under the fixed outer
+/// ring, `pure_thrust_steady_state_matches_quasi_static`). Measured: the cage 3.6e-3 above
+/// the closed form and 3.0e-3 below the quasi-static speed. With the outer ring taken as fixed
+/// the orbit would be 14 % of the relative speed away.
+#[test]
+fn the_outer_ring_turning_sets_the_orbital_speed() {
+    let o = observed(
+        &[
+            "operating.radial_load_n=0".to_string(),
+            "operating.outer_race_speed_rpm=-20000".to_string(),
+        ],
+        20.0,
+    );
+    let m = model(&[
+        "operating.outer_race_speed_rpm=-20000",
+        "operating.radial_load_n=0",
+    ]);
+    let qs = cagewear::quasi_static::solve(&m, &m.operating).unwrap();
+    let b0 = &qs.balls[0];
+    let a = 0.5 * (b0.inner_contact_angle_deg + b0.outer_contact_angle_deg).to_radians();
+    let g = m.balls.diameter * a.cos() / m.grooves.pitch_diameter;
+    let (w_i, w_o) = (m.operating.shaft_speed, m.operating.outer_race_speed);
+    let expected = 0.5 * (w_i * (1.0 - g) + w_o * (1.0 + g));
+    let relative = (w_i - w_o).abs();
+    let s = o.stats.statistics();
+    let cage = o.stability.stability().speed_mean_rad_s;
+    let fixed_outer = 0.5 * w_i * (1.0 - g);
+    println!(
+        "kinematic {expected:.3} rad/s, quasi-static {:.3} rad/s, with the outer ring fixed {fixed_outer:.3} rad/s; cage {cage:.3} rad/s ({:.2e} of the relative speed from the kinematic, {:.2e} from the quasi-static)",
+        qs.mean_orbital_speed(),
+        (cage - expected) / relative,
+        (cage - qs.mean_orbital_speed()) / relative
+    );
+    assert!(
+        (cage - qs.mean_orbital_speed()).abs() < 0.01 * relative,
+        "cage {cage} vs {} rad/s",
+        qs.mean_orbital_speed()
+    );
+    assert!(
+        (cage - expected).abs() < 0.01 * relative,
+        "cage {cage} vs {expected} rad/s"
+    );
+    for (j, b) in s.balls.iter().enumerate() {
+        assert!(
+            (b.orbital_speed_mean_rad_s - expected).abs() < 0.01 * relative,
+            "ball {j}: {} vs {expected} rad/s",
+            b.orbital_speed_mean_rad_s
+        );
+    }
+}
