@@ -81,8 +81,9 @@ pub struct EpochRecord {
     pub land_clearance_m: f64,
     /// The diametral land clearance at speed, m: the cage as made, grown at its running speed,
     /// plus what wear has opened at rest since the first epoch; the first epoch's is the one
-    /// `check` and `dynamics` report. (The fast loop's contacts see the worn meshes
-    /// themselves; its stability metrics are still scaled by the as-made clearance at speed.)
+    /// `check` and `dynamics` report. The fast loop's contacts see the worn meshes
+    /// themselves; its stability metrics (the orbit's eccentricity and spread) are scaled by
+    /// this clearance.
     #[serde(default)]
     pub operating_land_clearance_m: f64,
     pub wear_rates_m3_s: WearRates,
@@ -286,8 +287,8 @@ pub fn run(
         let epoch = progress.epoch + 1;
         let segment = &segments[progress.segment];
         let wall = std::time::Instant::now();
-        let fast = fast_loop(model, &progress, segment, epoch, observer)?;
         let clearances = Clearances::measure(model, &progress.surfaces);
+        let fast = fast_loop(model, &progress, &clearances, segment, epoch, observer)?;
         let depth_rates = DepthRates::new(&progress.surfaces, fast.maps.map());
         let segment_left = (segment.duration_h - progress.segment_hours) * HOUR;
         let dt = slow_step(
@@ -334,7 +335,8 @@ pub fn run(
 
 /// What an epoch's fast loop leaves for the slow step.
 struct FastLoop {
-    /// The operating (at speed) diametral land clearance it ran with, m.
+    /// The operating (at speed) diametral land clearance it ran with, opened by the land's
+    /// wear, m.
     land_clearance: f64,
     report: crate::dynamics::RunReport,
     end: State,
@@ -351,6 +353,7 @@ struct FastLoop {
 fn fast_loop(
     model: &Model,
     progress: &Progress,
+    clearances: &Clearances,
     segment: &Segment,
     epoch: u32,
     observer: &mut dyn Observer,
@@ -359,8 +362,16 @@ fn fast_loop(
     // The cage grows at the speed it ran at in the last epoch when the motion continues.
     let continues = matches!(&progress.last_state, Some((s, _)) if *s == progress.segment);
     let cage_speed = progress.cage_speed_rad_s.filter(|_| continues);
-    let setup = Setup::with_surfaces(model, &op, &progress.surfaces, cage_speed)
+    let mut setup = Setup::with_surfaces(model, &op, &progress.surfaces, cage_speed)
         .map_err(|source| CosimError::Dynamics { epoch, source })?;
+    // The operating land clearance the cage's orbit is measured against: as made at speed,
+    // opened by what wear has removed from the land since the first epoch (measured at rest).
+    // The contacts themselves run on the worn surfaces.
+    let as_made_land = progress
+        .records
+        .first()
+        .map_or(clearances.land, |r| r.land_clearance_m);
+    setup.land_clearance += clearances.land - as_made_land;
     let mut start = match &progress.last_state {
         Some((_, state)) if continues => state.clone(),
         _ => setup.start.clone(),
@@ -630,11 +641,6 @@ fn epoch_record(
     fast: &FastLoop,
     clearances: &Clearances,
 ) -> EpochRecord {
-    // What wear has opened the land clearance by at rest since the first epoch.
-    let as_made_land = progress
-        .records
-        .first()
-        .map_or(clearances.land, |r| r.land_clearance_m);
     EpochRecord {
         epoch: 0,
         segment: String::new(),
@@ -646,7 +652,7 @@ fn epoch_record(
         pocket_clearance_mean_m: clearances.pocket_mean,
         pocket_clearance_max_m: clearances.pocket_max,
         land_clearance_m: clearances.land,
-        operating_land_clearance_m: fast.land_clearance + (clearances.land - as_made_land),
+        operating_land_clearance_m: fast.land_clearance,
         wear_rates_m3_s: fast.rates.clone(),
         wear_converged: fast.converged,
         max_pocket_depth_m: progress
