@@ -332,16 +332,7 @@ fn real_runs_get_their_regimes_and_balance_their_forces() {
     for (overrides, expected) in cases {
         let mut settings = vec!["run.transient_revolutions=20"];
         settings.extend(&overrides);
-        let m = model(&settings);
-        let setup = Setup::new(&m, &m.operating).unwrap();
-        let observed = cagewear::observed::run_observed(
-            &m,
-            &setup,
-            &setup.start,
-            150.0,
-            &mut Fanout { sinks: vec![] },
-        );
-        observed.outcome.as_ref().unwrap();
+        let observed = common::observe(&settings, 150.0);
         let s = observed.stability.stability();
         let b = observed.force_balance.balance();
         let name = format!("{overrides:?}");

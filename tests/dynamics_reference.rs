@@ -272,17 +272,7 @@ fn observed(overrides: &[String], revolutions: f64) -> cagewear::observed::Obser
     let mut settings = vec![format!("run.transient_revolutions={}", 0.5 * revolutions)];
     settings.extend(overrides.iter().cloned());
     let settings: Vec<&str> = settings.iter().map(String::as_str).collect();
-    let m = model(&settings);
-    let setup = Setup::new(&m, &m.operating).unwrap();
-    let observed = cagewear::observed::run_observed(
-        &m,
-        &setup,
-        &setup.start,
-        revolutions,
-        &mut cagewear::dynamics::observe::Fanout { sinks: vec![] },
-    );
-    observed.outcome.as_ref().unwrap();
-    observed
+    common::observe(&settings, revolutions)
 }
 
 /// A fixed radial load at 40 deg from +y (the reference's 500 N, not rotating, so the cage

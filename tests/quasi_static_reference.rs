@@ -96,6 +96,36 @@ fn hertz_constants(model: &Model, alpha: f64) -> (f64, f64) {
     (k_i, k_o)
 }
 
+/// The contact angle of a bearing under pure thrust `fa` at rest, from Harris' equation
+/// (Harris & Kotzalas, Essential Concepts, ch. 7, "Thrust-loaded ball bearings"):
+/// `F_a = Z K (A0)^1.5 sin a (cos a0 / cos a - 1)^1.5`, `K` the series Hertz constant of the
+/// two contacts at `a`, `A0` the groove centres' distance and `a0` the free contact angle;
+/// solved by bisection on `(a0, 80 deg)` to 1e-16 rad.
+fn thrust_contact_angle(model: &Model, big_a0: f64, a0: f64, fa: f64) -> f64 {
+    let z = model.balls.count as f64;
+    let thrust = |a: f64| {
+        let (k_i, k_o) = hertz_constants(model, a);
+        z * series_stiffness(k_i, k_o)
+            * big_a0.powf(1.5)
+            * a.sin()
+            * (a0.cos() / a.cos() - 1.0).powf(1.5)
+    };
+    let (mut lo, mut hi) = (a0.max(1e-6), 80f64.to_radians());
+    assert!(thrust(hi) > fa);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if thrust(mid) > fa {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+        if hi - lo < 1e-16 {
+            break;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
 type V3 = [f64; 3];
 
 fn add(a: V3, b: V3) -> V3 {
@@ -266,27 +296,7 @@ fn pure_thrust_at_rest_matches_harris_closed_form() {
     let z = model.balls.count as f64;
     let a0 = g.free_contact_angle;
     let big_a0 = (g.inner_curvature_factor + g.outer_curvature_factor - 1.0) * g.ball_diameter;
-    let thrust = |a: f64| {
-        let (k_i, k_o) = hertz_constants(&model, a);
-        z * series_stiffness(k_i, k_o)
-            * big_a0.powf(1.5)
-            * a.sin()
-            * (a0.cos() / a.cos() - 1.0).powf(1.5)
-    };
-    let (mut lo, mut hi) = (a0, 80f64.to_radians());
-    assert!(thrust(hi) > fa);
-    for _ in 0..200 {
-        let mid = 0.5 * (lo + hi);
-        if thrust(mid) > fa {
-            hi = mid;
-        } else {
-            lo = mid;
-        }
-        if hi - lo < 1e-16 {
-            break;
-        }
-    }
-    let a = 0.5 * (lo + hi);
+    let a = thrust_contact_angle(&model, big_a0, a0, fa);
     let q = fa / (z * a.sin());
     let delta_a = big_a0 * a0.cos() * a.tan() - big_a0 * a0.sin();
     let b0 = &s.balls[0];
@@ -1120,24 +1130,7 @@ fn a_moment_alone_tilts_the_ring_as_the_linearised_contacts_say() {
     let g = &model.grooves;
     let z = model.balls.count;
     let big_a0 = g.groove_centre_distance();
-    let thrust = |a: f64| {
-        let (k_i, k_o) = hertz_constants(&model, a);
-        z as f64
-            * series_stiffness(k_i, k_o)
-            * big_a0.powf(1.5)
-            * a.sin()
-            * (1.0 / a.cos() - 1.0).powf(1.5)
-    };
-    let (mut lo, mut hi) = (1e-6, 80f64.to_radians());
-    for _ in 0..200 {
-        let mid = 0.5 * (lo + hi);
-        if thrust(mid) > fa {
-            hi = mid;
-        } else {
-            lo = mid;
-        }
-    }
-    let a = 0.5 * (lo + hi);
+    let a = thrust_contact_angle(&model, big_a0, 0.0, fa);
     let delta_a = big_a0 * a.tan();
     assert!(rel(thrust_only.ring_displacement[0], delta_a) < 1e-7);
     let stiffness = nalgebra::SMatrix::<f64, 5, 5>::from_fn(|r, c| {

@@ -177,7 +177,7 @@ impl cagewear::cosim::Observer for RunObserver<'_> {
             .end_run(r.simulated_time_s)
             .and_then(|()| self.recorder.epoch_done(model, progress))
             .map_err(|e| e.to_string())?;
-        let depth_um = 1e6 * r.max_pocket_depth_m.max(r.max_land_depth_m);
+        let depth_um = 1e6 * r.deepest_wear_m();
         if self.print {
             self.bars.println(&format!(
                 "{:>5} {:>10.4} {:>10.0} {:>12.4} {:>12.4} {:>10.2} {:>18} {:>7.1}",

@@ -101,6 +101,13 @@ pub struct EpochRecord {
     pub stability: StabilityRecord,
 }
 
+impl EpochRecord {
+    /// The deepest wear anywhere on the cage (pockets and land) after the epoch, m.
+    pub fn deepest_wear_m(&self) -> f64 {
+        self.max_pocket_depth_m.max(self.max_land_depth_m)
+    }
+}
+
 /// The epoch's cage stability figures (a subset of [`Stability`], plain data).
 #[derive(Debug, Clone, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct StabilityRecord {
@@ -737,13 +744,13 @@ fn check_life(model: &Model, progress: &mut Progress) {
         .iter()
         .map(|m| measure::pocket_clearance(m, model.balls.diameter, &heights).unwrap_or(f64::NAN))
         .fold(f64::NAN, f64::max);
-    let depth_now = last.max_pocket_depth_m.max(last.max_land_depth_m);
+    let depth_now = last.deepest_wear_m();
     let previous_depth = progress
         .records
         .iter()
         .rev()
         .nth(1)
-        .map_or(0.0, |r| r.max_pocket_depth_m.max(r.max_land_depth_m));
+        .map_or(0.0, EpochRecord::deepest_wear_m);
     let previous_volume = progress
         .records
         .iter()
@@ -806,7 +813,6 @@ fn finish_extrapolated(model: &Model, progress: &mut Progress) {
     let limits = &model.cosim.life;
     let recent = &progress.records[life::recent(progress.records.len())];
     // Each criterion: its quantity per epoch (rising towards the limit) and the limit.
-    let depth = |r: &EpochRecord| r.max_pocket_depth_m.max(r.max_land_depth_m);
     let mut criteria: Vec<(&str, Vec<(f64, f64)>, f64)> = Vec::new();
     if let Some(limit) = limits.pocket_clearance_limit_mm {
         // Measured at each epoch's start, before its removal.
@@ -816,7 +822,7 @@ fn finish_extrapolated(model: &Model, progress: &mut Progress) {
         criteria.push(("pocket clearance limit", points.collect(), limit * 1e-3));
     }
     if let Some(limit) = limits.max_wear_depth_mm {
-        let points = recent.iter().map(|r| (r.end_hours, depth(r)));
+        let points = recent.iter().map(|r| (r.end_hours, r.deepest_wear_m()));
         criteria.push(("maximum wear depth", points.collect(), limit * 1e-3));
     }
     if let Some(limit) = limits.lubricant_volume_budget_mm3 {

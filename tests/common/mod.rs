@@ -30,3 +30,19 @@ pub fn model_of(path: &Path, overrides: &[&str]) -> Model {
 pub fn model(overrides: &[&str]) -> Model {
     model_of(&reference(), overrides)
 }
+
+/// The reference's fast loop with `overrides`, `revolutions` long from its quasi-static start,
+/// with every standard observer (`cagewear::observed::run_observed`); panics if it fails.
+pub fn observe(overrides: &[&str], revolutions: f64) -> cagewear::observed::Observed {
+    let m = model(overrides);
+    let setup = cagewear::dynamics::Setup::new(&m, &m.operating).unwrap();
+    let observed = cagewear::observed::run_observed(
+        &m,
+        &setup,
+        &setup.start,
+        revolutions,
+        &mut cagewear::dynamics::observe::Fanout { sinks: vec![] },
+    );
+    observed.outcome.as_ref().unwrap();
+    observed
+}
