@@ -28,7 +28,7 @@ pub mod removal;
 use crate::dynamics::observe::Sink;
 use crate::dynamics::{DynamicsError, Setup, State};
 use crate::geometry::at_speed::{CageSurfaces, RestSurfaces, SurfacesError};
-use crate::geometry::mesh;
+use crate::geometry::mesh::{self, Mesh};
 use crate::model::{Model, OperatingPoint};
 use crate::observed::run_observed;
 use crate::stability::Stability;
@@ -408,6 +408,18 @@ fn clearance_heights() -> Vec<f64> {
     (-4..=4).map(|k| 0.25e-3 * k as f64).collect()
 }
 
+/// One pocket's diametral clearance at the heights of [`clearance_heights`], m (NaN where
+/// it cannot be measured).
+fn pocket_clearance(model: &Model, pocket: &Mesh) -> f64 {
+    measure::pocket_clearance(pocket, model.balls.diameter, &clearance_heights())
+        .unwrap_or(f64::NAN)
+}
+
+/// `mesh` worn for `dt` (s) at its vertices' depth rates `rates` (m/s) ([`removal::remove`]).
+fn worn_mesh(mesh: &Mesh, rates: &[f64], dt: f64) -> Mesh {
+    removal::remove(mesh, &rates.iter().map(|v| v * dt).collect::<Vec<_>>())
+}
+
 /// The clearances of the cage as it is (at rest, before an epoch's removal), m.
 struct Clearances {
     pocket_mean: f64,
@@ -417,13 +429,10 @@ struct Clearances {
 
 impl Clearances {
     fn measure(model: &Model, surfaces: &RestSurfaces) -> Self {
-        let heights = clearance_heights();
         let pockets: Vec<f64> = surfaces
             .pockets
             .iter()
-            .map(|m| {
-                measure::pocket_clearance(m, model.balls.diameter, &heights).unwrap_or(f64::NAN)
-            })
+            .map(|m| pocket_clearance(model, m))
             .collect();
         // The land's stretches in the cage frame: the cage centred on the ring.
         let land = model.guide_land();
@@ -544,16 +553,12 @@ fn criteria_advance(
         .collect();
     let land_depths = worn_depths(&progress.land_depths, &rates.land);
     if let Some(limit) = life.pocket_clearance_limit_mm {
-        let heights = clearance_heights();
         let after = progress
             .surfaces
             .pockets
             .iter()
             .zip(&rates.pockets)
-            .map(|(m, r)| {
-                let worn = removal::remove(m, &r.iter().map(|v| v * dt).collect::<Vec<_>>());
-                measure::pocket_clearance(&worn, model.balls.diameter, &heights).unwrap_or(f64::NAN)
-            })
+            .map(|(m, r)| pocket_clearance(model, &worn_mesh(m, r, dt)))
             .fold(f64::NAN, f64::max);
         let made = first.map_or(clearances.pocket_max, |r| r.pocket_clearance_max_m);
         count(clearances.pocket_max, after, made, limit * 1e-3);
@@ -605,12 +610,9 @@ fn remove(
             .pockets
             .par_iter()
             .zip(&rates.pockets)
-            .map(|(m, r)| removal::remove(m, &r.iter().map(|v| v * dt).collect::<Vec<_>>()))
+            .map(|(m, r)| worn_mesh(m, r, dt))
             .collect(),
-        guide: removal::remove(
-            &progress.surfaces.guide,
-            &rates.land.iter().map(|v| v * dt).collect::<Vec<_>>(),
-        ),
+        guide: worn_mesh(&progress.surfaces.guide, &rates.land, dt),
     };
     worn.validate(model, "worn", "worn")
         .map_err(|source| CosimError::Worn { epoch, source })?;
@@ -734,7 +736,6 @@ fn detect_onset(model: &Model, progress: &mut Progress, record: &EpochRecord) {
 /// Stop at the first life criterion reached; its time interpolated within the epoch.
 fn check_life(model: &Model, progress: &mut Progress) {
     let life = &model.cosim.life;
-    let heights = clearance_heights();
     let Some(last) = progress.records.last() else {
         return;
     };
@@ -742,7 +743,7 @@ fn check_life(model: &Model, progress: &mut Progress) {
         .surfaces
         .pockets
         .iter()
-        .map(|m| measure::pocket_clearance(m, model.balls.diameter, &heights).unwrap_or(f64::NAN))
+        .map(|m| pocket_clearance(model, m))
         .fold(f64::NAN, f64::max);
     let depth_now = last.deepest_wear_m();
     let previous_depth = progress
