@@ -15,7 +15,7 @@
 //!     |   dynamics: State --step--> State ...  (the fast loop; hands Samples to Sinks)
 //!     |        observers: observed::summary, stability, wear::rates, wear::map, output::recorder
 //!     |                                         v
-//!     |   cosim: epochs over the duty cycle: fast loop -> slow step -> removal -> verdicts
+//!     |   cosim: epochs over the duty cycle: fast loops -> slow step -> removal -> verdicts
 //!     v                                         v
 //!   cli (one file a command)  <------  output: run.mcap, run.rrd, plots (writers only)
 //!     ^
@@ -42,7 +42,7 @@
 //! | fast loop | [`dynamics`] | the state (`state`), the right-hand side stage by stage (`equations`), the integrator, the run loop, and what it hands its observers (`observe`) |
 //! | observers | [`wear`], [`stability`] | time-averaged wear rates and their convergence (`wear::rates`), wear maps on the meshes (`wear::map`); the cage's stability metrics, regime and verdict (`stability::regime`), and its force balance in the whirl's frame with the pocket forces' and orbital speeds' patterns round the load (`stability::force_balance`) |
 //! | a run | [`observed`] | a fast-loop run with every standard observer (`run_observed`), the summary statistics, the typed `summary.json` of `dynamics` |
-//! | slow loop | [`cosim`] | wear epochs over the duty cycle, material removal, clearances, life, instability onset, checkpoints |
+//! | slow loop | [`cosim`] | wear epochs over the duty cycle (segments in order, or each evaluated every epoch and their wear averaged over the cycle: `cosim/runs.rs` runs an epoch's fast loops, side by side on rayon's threads), material removal, clearances, life and each criterion's crossing (`cosim/life.rs`), instability onset, checkpoints |
 //! | writers | [`output`] | `run.mcap`, `run.rrd`, PNG plots, progress bars: they only read the records |
 //! | sweeps | [`sweep`] | the sweep file, cases and replicate seeds, the records of a sweep's folder, the results tables and intervals, the sweep's plots (through `output`'s writers) |
 //!
@@ -53,8 +53,11 @@
 //! accelerations of balls, ring and cage, each a function that says what it reads and
 //! writes. The integrator ([`dynamics::integrator`]) calls it; [`dynamics::run`] steps to each
 //! sample time and hands the sample to the sinks. An epoch of the slow loop
-//! ([`cosim::run`]) reads as: fast loop -> clearances -> slow step -> removal -> record ->
-//! verdicts (onset, life) -> files.
+//! ([`cosim::run`]) reads as: fast loops (one, or one a segment of the cycle) -> clearances ->
+//! slow step on their duration-weighted rates -> removal -> record -> verdicts (onset, life) ->
+//! files. Fast loops run side by side record into detached sinks that the output's observer
+//! takes back in the cycle's order ([`cosim::Observer::detached`]), so the files read as if
+//! the segments had run one after the other.
 //!
 //! ### Where to change
 //!

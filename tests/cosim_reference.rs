@@ -223,53 +223,143 @@ fn zero_wear_coefficient_leaves_the_geometry_unchanged() {
     std::fs::remove_dir_all(&out).ok();
 }
 
-/// The slow step converges: the reference run to its life (16-revolution epochs, recordings
-/// off, the hottest vertex allowed half the clearance a step so that the criterion rule sets
-/// the step) with `cosim.max_criterion_fraction_per_step` halved from 0.05 to 0.025 reaches
-/// the life it reads (not extrapolated) within 2 % of the other (measured here: 1.32 and
-/// 1.34 h, 1.6 %; from 0.1 to 0.05 it moved 6.3 %: the error falls with the step).
+/// The reference run to its life with 16-revolution epochs, recordings off, the hottest vertex
+/// allowed half the clearance a step (so that the criterion rule sets the step), the criterion
+/// fraction `fraction` and the overrides `extra`: its summary.
+fn run_to_life(tag: &str, fraction: &str, extra: &[&str]) -> serde_json::Value {
+    let out = std::env::temp_dir().join(format!(
+        "cagewear-cosim-step-{tag}-{fraction}-{}",
+        std::process::id()
+    ));
+    std::fs::remove_dir_all(&out).ok();
+    let set = format!("cosim.max_criterion_fraction_per_step={fraction}");
+    let mut all = vec![
+        "--set",
+        "cosim.max_epochs=300",
+        "--set",
+        "output.mcap=false",
+        "--set",
+        "output.rerun=false",
+        "--set",
+        "output.plots=false",
+        "--set",
+        "cosim.max_depth_fraction_of_clearance=0.5",
+        "--set",
+        &set,
+    ];
+    all.extend_from_slice(extra);
+    // The overrides apply in order: this max_epochs replaces SHORT's 3.
+    let status = Command::new(env!("CARGO_BIN_EXE_cagewear"))
+        .args(args(&out, &all))
+        .stdout(Stdio::null())
+        .status()
+        .unwrap();
+    assert!(status.success(), "{tag} {fraction}");
+    let s = summary(&out);
+    std::fs::remove_dir_all(&out).ok();
+    assert_eq!(
+        s["life"]["extrapolated"], false,
+        "{tag} {fraction}: {}",
+        s["life"]
+    );
+    s
+}
+
+fn hours(s: &serde_json::Value) -> f64 {
+    s["life"]["hours"].as_f64().unwrap()
+}
+
+/// The slow step converges: the reference run to its life ([`run_to_life`]) with
+/// `cosim.max_criterion_fraction_per_step` halved from 0.05 to 0.025 reaches the life it reads
+/// (not extrapolated) within 2 % of the other (measured here: 1.32 and 1.34 h, 1.6 %; from 0.1
+/// to 0.05 it moved 6.3 %: the error falls with the step).
 #[test]
 fn life_converges_as_the_slow_step_is_halved() {
-    let life = |fraction: &str| {
+    let (coarse, fine) = (
+        hours(&run_to_life("ref", "0.05", &[])),
+        hours(&run_to_life("ref", "0.025", &[])),
+    );
+    assert!(
+        (coarse - fine).abs() < 0.02 * fine,
+        "life {coarse} h at 0.05, {fine} h at 0.025"
+    );
+}
+
+/// A two-segment flight (0.5 h at the study's take-off point, 1.5 h of cruise at 85 % speed
+/// with loads scaled by the speed squared), worn through cycle-averaged over many cycles
+/// ([`run_to_life`]): its life converges as the step is halved from 0.05 to 0.025, within 2 %
+/// (measured here: see the note of issue 16); the life in cycles is the hours over the 2 h
+/// cycle (1e-12), and the segments' shares of the worn volume add up to 1 (1e-12), each above
+/// 0 (both segments wear the cage).
+#[test]
+fn a_cycles_life_converges_as_the_slow_step_is_halved() {
+    let cycle = [
+        "--set",
+        "cosim.segments=cycle_averaged",
+        "--set",
+        "cosim.repeat_duty_cycle=1000",
+        "--set",
+        "cosim.duty_cycle=[{name = \"take-off\", duration_h = 0.5, shaft_speed_rpm = 63500.0, \
+         thrust_load_n = 1000.0, radial_load_n = 500.0}, {name = \"cruise\", duration_h = 1.5, \
+         shaft_speed_rpm = 53975.0, thrust_load_n = 722.5, radial_load_n = 361.0}]",
+    ];
+    let coarse = run_to_life("cycle", "0.05", &cycle);
+    let fine = run_to_life("cycle", "0.025", &cycle);
+    let (h_coarse, h_fine) = (hours(&coarse), hours(&fine));
+    assert!(
+        (h_coarse - h_fine).abs() < 0.02 * h_fine,
+        "life {h_coarse} h at 0.05, {h_fine} h at 0.025"
+    );
+    let cycles = fine["life"]["cycles"].as_f64().unwrap();
+    assert!((cycles - h_fine / 2.0).abs() < 1e-12 * cycles, "{cycles}");
+    let segments = fine["segments"].as_array().unwrap();
+    assert_eq!(segments.len(), 2);
+    let share = |k: usize| segments[k]["cage_share"].as_f64().unwrap();
+    assert!((share(0) + share(1) - 1.0).abs() < 1e-12, "{segments:?}");
+    assert!(share(0) > 0.0 && share(1) > 0.0, "{segments:?}");
+    // Every epoch ran both segments, each weighted by its share of the cycle's time.
+    for e in fine["epochs"].as_array().unwrap() {
+        let w: Vec<f64> = e["segments"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|s| s["weight"].as_f64().unwrap())
+            .collect();
+        assert_eq!(w, [0.25, 0.75]);
+    }
+}
+
+/// For a cycle of one segment, the cycle-averaged loop is the segment run in order: every
+/// epoch record the same, bit for bit (3 epochs of the reference).
+#[test]
+fn a_one_segment_cycle_averaged_is_the_segment_run_in_order() {
+    let run = |tag: &str, extra: &[&str]| {
         let out = std::env::temp_dir().join(format!(
-            "cagewear-cosim-step-{fraction}-{}",
+            "cagewear-cosim-one-segment-{tag}-{}",
             std::process::id()
         ));
         std::fs::remove_dir_all(&out).ok();
-        let set = format!("cosim.max_criterion_fraction_per_step={fraction}");
-        let extra = [
-            "--set",
-            "cosim.max_epochs=300",
+        let mut all = vec![
             "--set",
             "output.mcap=false",
             "--set",
             "output.rerun=false",
             "--set",
             "output.plots=false",
-            "--set",
-            "cosim.max_depth_fraction_of_clearance=0.5",
-            "--set",
-            &set,
         ];
-        // The overrides apply in order: this max_epochs replaces SHORT's 3.
+        all.extend_from_slice(extra);
         let status = Command::new(env!("CARGO_BIN_EXE_cagewear"))
-            .args(args(&out, &extra))
+            .args(args(&out, &all))
             .stdout(Stdio::null())
             .status()
             .unwrap();
-        assert!(status.success(), "{fraction}");
-        let s = summary(&out);
+        assert!(status.success(), "{tag}");
+        let e = epochs(&out);
         std::fs::remove_dir_all(&out).ok();
-        assert_eq!(
-            s["life"]["extrapolated"], false,
-            "{fraction}: {}",
-            s["life"]
-        );
-        s["life"]["hours"].as_f64().unwrap()
+        e
     };
-    let (coarse, fine) = (life("0.05"), life("0.025"));
-    assert!(
-        (coarse - fine).abs() < 0.02 * fine,
-        "life {coarse} h at 0.05, {fine} h at 0.025"
-    );
+    let in_order = run("in-order", &[]);
+    let averaged = run("averaged", &["--set", "cosim.segments=cycle_averaged"]);
+    assert_eq!(in_order.len(), 3);
+    assert_eq!(in_order, averaged);
 }

@@ -219,6 +219,16 @@ fn invalid_values_name_key_value_and_what_is_valid() {
             expected: &["key `cage.pocket.shape`", "unknown variant `square`"],
         },
         Edit {
+            section: "cosim",
+            key: "max_epochs",
+            replacement: "max_epochs = 80\nsegments = \"alternating\"",
+            expected: &[
+                "key `cosim.segments`",
+                "unknown variant `alternating`",
+                "expected `in_order` or `cycle_averaged`",
+            ],
+        },
+        Edit {
             section: "operating",
             key: "thrust_load_n",
             replacement: "thrust_load_n = nan",

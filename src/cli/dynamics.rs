@@ -62,6 +62,7 @@ pub fn dynamics(
     .map_err(Failure::run)?;
     recorder.begin_run(recorder::RunInfo {
         epoch: 0,
+        segment: None,
         transient_end: run.transient_revolutions * period,
         period,
         land_clearance_radial: 0.5 * setup.land_clearance,
@@ -82,7 +83,7 @@ pub fn dynamics(
     // The files are closed whether the run ended or failed: what was recorded stays readable.
     let recorded = recorder
         .end_run(0.0)
-        .and_then(|()| recorder.finish(&[], None))
+        .and_then(|()| recorder.finish(None))
         .map_err(Failure::run);
     let wall_time = wall.elapsed().as_secs_f64();
     // The summary of what ran, whether the run ended or failed.

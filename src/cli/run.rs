@@ -54,9 +54,10 @@ pub fn run(
     }
     if print {
         bars.println(&format!(
-            "{:>5} {:>10} {:>10} {:>12} {:>12} {:>10} {:>18} {:>7}",
+            "{:>5} {:>10} {:>9} {:>10} {:>12} {:>12} {:>10} {:>18} {:>7}",
             "epoch",
             "hours",
+            "cycles",
             "revs",
             "pocket c mm",
             "land c mm",
@@ -70,18 +71,14 @@ pub fn run(
         recorder,
         bars,
         print,
+        side_by_side_epoch: None,
     };
     let outcome = cosim::run(&model, out, progress, &mut observer);
     let RunObserver { recorder, bars, .. } = observer;
     bars.finish();
     // The files are closed whether the loop ended or failed: what was recorded stays readable.
-    let (records, onset) = match &outcome {
-        Ok(done) => (done.records.clone(), done.instability_onset.clone()),
-        Err(_) => (Vec::new(), None),
-    };
-    let recorded = recorder
-        .finish(&records, onset.as_ref())
-        .map_err(Failure::run);
+    let summary = outcome.as_ref().ok().map(|done| done.summary(&model));
+    let recorded = recorder.finish(summary.as_ref()).map_err(Failure::run);
     let done = outcome.map_err(|e| match e {
         cosim::CosimError::Surfaces(_) => Failure::input(e),
         _ => Failure::run(e),
@@ -90,22 +87,39 @@ pub fn run(
     if !print {
         return Ok(());
     }
+    let summary = done.summary(&model);
     match &done.life {
         Some(l) => say!(
-            "cage life: {:.4} h, by the {}{}",
+            "cage life: {:.4} h, {} duty cycles ({:.4} h each), by the {}{}",
             l.hours,
+            cagewear::output::plots::figure(l.cycles),
+            summary.cycle_hours,
             l.criterion,
-            match (l.extrapolated, l.trend_epochs, l.hours_low) {
-                (true, Some(n), Some(low)) => format!(
-                    " (extrapolated from its trend over the last {n} epochs; 95 %: {low:.4} to {} h)",
-                    l.hours_high
-                        .map_or("unbounded".to_string(), |h| format!("{h:.4}"))
-                ),
-                (true, _, _) => " (extrapolated)".to_string(),
-                _ => " (reached)".to_string(),
-            }
+            life_basis(l)
         ),
         None => say!("cage life: no life criterion reached or extrapolable"),
+    }
+    for c in done.criteria.iter().filter(|c| Some(*c) != done.life.as_ref()) {
+        say!(
+            "  {}: {:.4} h, {} cycles{}",
+            c.criterion,
+            c.hours,
+            cagewear::output::plots::figure(c.cycles),
+            life_basis(c)
+        );
+    }
+    if summary.segments.len() > 1 {
+        say!("share of the cage's worn volume (pockets / land) by segment:");
+        for s in &summary.segments {
+            say!(
+                "  {:<16} {:>5.1} % of the time: {:>5.1} % ({:.1} / {:.1} %)",
+                s.segment,
+                100.0 * s.time_share,
+                100.0 * s.cage_share,
+                100.0 * s.pocket_share,
+                100.0 * s.land_share
+            );
+        }
     }
     match &done.instability_onset {
         Some(o) => say!(
@@ -134,7 +148,32 @@ struct RunObserver<'a> {
     bars: Bars,
     /// Print a line an epoch.
     print: bool,
+    /// The epoch whose fast loops run side by side now.
+    side_by_side_epoch: Option<u32>,
 }
+
+/// A fast loop of the `run` command on another thread: its recording and its progress.
+struct Detached {
+    buffer: recorder::RunBuffer,
+    ticker: cagewear::output::progress::Ticker,
+}
+
+impl cagewear::dynamics::observe::Sink for Detached {
+    fn record(&mut self, sample: &cagewear::dynamics::observe::Sample) {
+        self.buffer.record(sample);
+        self.ticker.record(sample);
+    }
+
+    fn wants_steps(&self) -> bool {
+        self.buffer.wants_steps()
+    }
+
+    fn accepted_step(&mut self, event: &cagewear::dynamics::observe::StepEvent<'_>) {
+        self.buffer.accepted_step(event);
+    }
+}
+
+impl cagewear::cosim::Detached for Detached {}
 
 impl cagewear::dynamics::observe::Sink for RunObserver<'_> {
     fn record(&mut self, sample: &cagewear::dynamics::observe::Sample) {
@@ -151,18 +190,54 @@ impl cagewear::cosim::Observer for RunObserver<'_> {
         revolutions: f64,
     ) -> &mut dyn cagewear::dynamics::observe::Sink {
         let period = cagewear::observed::shaft_period(setup);
-        self.recorder.begin_run(recorder::RunInfo {
-            epoch,
-            transient_end: self.model.run.transient_revolutions * period,
-            period,
-            land_clearance_radial: 0.5 * setup.land_clearance,
-            load_angle_at_zero: setup.params.operating.radial_load_angle,
-        });
+        self.recorder.begin_run(run_info(self.model, epoch, None, setup));
         self.bars.begin_run(
             cagewear::observed::longest_run(self.model, revolutions),
             period,
         );
         self
+    }
+
+    fn fast_loop_done(&mut self, simulated_time_s: f64) -> Result<(), String> {
+        self.recorder
+            .end_run(simulated_time_s)
+            .map_err(|e| e.to_string())
+    }
+
+    fn detached(
+        &mut self,
+        epoch: u32,
+        segment: &str,
+        setup: &dynamics::Setup,
+        revolutions: f64,
+    ) -> Box<dyn cagewear::cosim::Detached> {
+        let first = self.side_by_side_epoch != Some(epoch);
+        self.side_by_side_epoch = Some(epoch);
+        let ticker = self.bars.side_by_side(
+            first,
+            cagewear::observed::longest_run(self.model, revolutions),
+            cagewear::observed::shaft_period(setup),
+        );
+        Box::new(Detached {
+            buffer: self
+                .recorder
+                .detached(run_info(self.model, epoch, Some(segment), setup)),
+            ticker,
+        })
+    }
+
+    fn replay(
+        &mut self,
+        sink: Box<dyn cagewear::cosim::Detached>,
+        simulated_time_s: f64,
+    ) -> Result<(), String> {
+        let any: Box<dyn std::any::Any> = sink;
+        let detached = any
+            .downcast::<Detached>()
+            .map_err(|_| "a fast loop's recording came back in a form this run did not make".to_string())?;
+        self.recorder
+            .replay(detached.buffer, simulated_time_s)
+            .map_err(|e| e.to_string())
     }
 
     fn epoch_done(
@@ -174,15 +249,15 @@ impl cagewear::cosim::Observer for RunObserver<'_> {
             return Ok(());
         };
         self.recorder
-            .end_run(r.simulated_time_s)
-            .and_then(|()| self.recorder.epoch_done(model, progress))
+            .epoch_done(model, progress)
             .map_err(|e| e.to_string())?;
         let depth_um = 1e6 * r.deepest_wear_m();
         if self.print {
             self.bars.println(&format!(
-                "{:>5} {:>10.4} {:>10.0} {:>12.4} {:>12.4} {:>10.2} {:>18} {:>7.1}",
+                "{:>5} {:>10.4} {:>9} {:>10.0} {:>12.4} {:>12.4} {:>10.2} {:>18} {:>7.1}",
                 r.epoch,
                 r.end_hours,
+                cagewear::output::plots::figure(r.end_cycles),
                 r.shaft_revolutions,
                 r.pocket_clearance_max_m * 1e3,
                 r.land_clearance_m * 1e3,
@@ -199,5 +274,37 @@ impl cagewear::cosim::Observer for RunObserver<'_> {
             r.pocket_clearance_max_m * 1e3
         ));
         Ok(())
+    }
+}
+
+/// What the recorder needs to know of a fast loop of `epoch` on `setup`.
+fn run_info(
+    model: &Model,
+    epoch: u32,
+    segment: Option<&str>,
+    setup: &dynamics::Setup,
+) -> recorder::RunInfo {
+    let period = cagewear::observed::shaft_period(setup);
+    recorder::RunInfo {
+        epoch,
+        segment: segment.map(str::to_string),
+        transient_end: model.run.transient_revolutions * period,
+        period,
+        land_clearance_radial: 0.5 * setup.land_clearance,
+        load_angle_at_zero: setup.params.operating.radial_load_angle,
+    }
+}
+
+/// How a criterion's crossing was found, for the closing report.
+fn life_basis(l: &cagewear::cosim::Life) -> String {
+    match (l.extrapolated, l.trend_epochs, l.hours_low, l.epoch) {
+        (true, Some(n), Some(low), _) => format!(
+            " (extrapolated from its trend over the last {n} epochs; 95 %: {low:.4} to {} h)",
+            l.hours_high
+                .map_or("unbounded".to_string(), |h| format!("{h:.4}"))
+        ),
+        (true, ..) => " (extrapolated)".to_string(),
+        (false, .., Some(e)) => format!(" (reached in epoch {e})"),
+        (false, ..) => " (reached)".to_string(),
     }
 }

@@ -1,4 +1,6 @@
-//! A life criterion extrapolated from its trend over recent epochs.
+//! The verdicts on the cage's life: each criterion of `[cosim.life]` reached within an epoch
+//! (its time interpolated linearly within the epoch's step), or extrapolated from its trend
+//! over recent epochs.
 //!
 //! When the run ends before a criterion is reached, each criterion's quantity (a clearance, a
 //! depth, a volume, a wall thickness) is fitted by a straight line against wear time over the
@@ -10,6 +12,8 @@
 //! Runger, *Applied Statistics and Probability for Engineers*, 6th ed., §11-4, the standard
 //! error of a regression slope).
 
+use super::{EpochRecord, Life, Progress, cycle_hours, pocket_clearance};
+use crate::model::Model;
 use statrs::distribution::{ContinuousCDF, StudentsT};
 
 /// A straight line `value = at_end + per_hour (h - end_hours)` fitted over recent epochs.
@@ -87,6 +91,146 @@ pub fn crossing(trend: &Trend, limit: f64) -> Option<(f64, f64, Option<f64>)> {
         at(steep),
         (shallow > 0.0).then(|| at(shallow)),
     ))
+}
+
+/// After an epoch: each criterion its step crossed is recorded with its time, interpolated
+/// linearly within the step. When one was, the run is finished: the life is the earliest
+/// crossing, and the criteria not reached are extrapolated from their trends (where the cage
+/// would have reached them).
+pub fn check_life(model: &Model, progress: &mut Progress) {
+    let life = &model.cosim.life;
+    let Some(last) = progress.records.last() else {
+        return;
+    };
+    let clearance_now = progress
+        .surfaces
+        .pockets
+        .iter()
+        .map(|m| pocket_clearance(model, m))
+        .fold(f64::NAN, f64::max);
+    let previous = progress.records.iter().rev().nth(1);
+    let previous_depth = previous.map_or(0.0, EpochRecord::deepest_wear_m);
+    let previous_volume = previous.map_or(0.0, |r| r.cage_worn_volume_m3);
+    // A thinning wall crosses its limit downwards: the same rule on the negated values.
+    let previous_wall = previous.map_or(last.min_wall_thickness_m + f64::MIN_POSITIVE, |r| {
+        r.min_wall_thickness_m
+    });
+    let (h0, h1) = (last.start_hours, last.end_hours);
+    let cross = |before: f64, after: f64, limit: f64| -> Option<f64> {
+        (after >= limit && after > before)
+            .then(|| h0 + (h1 - h0) * ((limit - before) / (after - before)).clamp(0.0, 1.0))
+    };
+    let mut reached: Vec<(&str, Option<f64>)> = Vec::new();
+    if let Some(limit) = life.pocket_clearance_limit_mm {
+        let h = cross(last.pocket_clearance_max_m, clearance_now, limit * 1e-3);
+        reached.push(("pocket clearance limit", h));
+    }
+    if let Some(limit) = life.max_wear_depth_mm {
+        let h = cross(previous_depth, last.deepest_wear_m(), limit * 1e-3);
+        reached.push(("maximum wear depth", h));
+    }
+    if let Some(limit) = life.lubricant_volume_budget_mm3 {
+        let h = cross(previous_volume, last.cage_worn_volume_m3, limit * 1e-9);
+        reached.push(("lubricant volume budget", h));
+    }
+    if let Some(limit) = life.min_wall_thickness_mm {
+        let h = cross(-previous_wall, -last.min_wall_thickness_m, -limit * 1e-3);
+        reached.push(("minimum wall thickness", h));
+    }
+    let cycle = cycle_hours(model);
+    let epoch = last.epoch;
+    for (name, hours) in reached {
+        let Some(hours) = hours else { continue };
+        if progress.criteria.iter().any(|c| c.criterion == name) {
+            continue;
+        }
+        progress.criteria.push(Life {
+            criterion: name.to_string(),
+            hours,
+            cycles: hours / cycle,
+            epoch: Some(epoch),
+            extrapolated: false,
+            trend_epochs: None,
+            hours_low: None,
+            hours_high: None,
+        });
+    }
+    if !progress.criteria.is_empty() {
+        progress.life = earliest(&progress.criteria);
+        extrapolate_rest(model, progress);
+        progress.finished = true;
+    }
+}
+
+/// The duty cycle (or the epoch limit) ended before any criterion: each is extrapolated from
+/// its trend over the recent epochs, the earliest crossing the life, with its 95 % interval.
+pub fn finish_extrapolated(model: &Model, progress: &mut Progress) {
+    progress.finished = true;
+    extrapolate_rest(model, progress);
+    progress.life = earliest(&progress.criteria);
+}
+
+/// The earliest crossing, reached ones first.
+fn earliest(criteria: &[Life]) -> Option<Life> {
+    criteria
+        .iter()
+        .min_by(|a, b| {
+            a.extrapolated
+                .cmp(&b.extrapolated)
+                .then(a.hours.total_cmp(&b.hours))
+        })
+        .cloned()
+}
+
+/// Every criterion not yet reached, extrapolated from its trend over the recent epochs (none
+/// for a criterion whose trend does not rise towards its limit).
+fn extrapolate_rest(model: &Model, progress: &mut Progress) {
+    let limits = &model.cosim.life;
+    let recent = &progress.records[recent(progress.records.len())];
+    // Each criterion: its quantity per epoch (rising towards the limit) and the limit.
+    let mut criteria: Vec<(&str, Vec<(f64, f64)>, f64)> = Vec::new();
+    if let Some(limit) = limits.pocket_clearance_limit_mm {
+        // Measured at each epoch's start, before its removal.
+        let points = recent
+            .iter()
+            .map(|r| (r.start_hours, r.pocket_clearance_max_m));
+        criteria.push(("pocket clearance limit", points.collect(), limit * 1e-3));
+    }
+    if let Some(limit) = limits.max_wear_depth_mm {
+        let points = recent.iter().map(|r| (r.end_hours, r.deepest_wear_m()));
+        criteria.push(("maximum wear depth", points.collect(), limit * 1e-3));
+    }
+    if let Some(limit) = limits.lubricant_volume_budget_mm3 {
+        let points = recent.iter().map(|r| (r.end_hours, r.cage_worn_volume_m3));
+        criteria.push(("lubricant volume budget", points.collect(), limit * 1e-9));
+    }
+    if let Some(limit) = limits.min_wall_thickness_mm {
+        // A thinning wall: the negated thickness rises towards the negated limit.
+        let points = recent
+            .iter()
+            .map(|r| (r.end_hours, -r.min_wall_thickness_m));
+        criteria.push(("minimum wall thickness", points.collect(), -limit * 1e-3));
+    }
+    let cycle = cycle_hours(model);
+    for (name, points, limit) in criteria {
+        if progress.criteria.iter().any(|c| c.criterion == name) {
+            continue;
+        }
+        let Some(trend) = trend(&points) else { continue };
+        let Some((hours, low, high)) = crossing(&trend, limit) else {
+            continue;
+        };
+        progress.criteria.push(Life {
+            criterion: name.to_string(),
+            hours,
+            cycles: hours / cycle,
+            epoch: None,
+            extrapolated: true,
+            trend_epochs: Some(trend.points),
+            hours_low: Some(low),
+            hours_high: high,
+        });
+    }
 }
 
 #[cfg(test)]

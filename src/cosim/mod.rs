@@ -1,21 +1,28 @@
 //! The outer, slow-time loop: wear epochs over the duty cycle, with the worn geometry fed back.
 //!
-//! An epoch: the fast loop at the current duty segment's operating point on the current (worn)
-//! cage surfaces, until the wear rates settle (or the scenario's revolution limit); then a slow
+//! An epoch: the fast loop on the current (worn) cage surfaces ([`runs`]), until the wear
+//! rates settle (or the scenario's revolution limit), at the operating point of the duty
+//! segment the clock is in (`cosim.segments = "in_order"`) or at each segment of the cycle in
+//! turn, in parallel, their wear averaged over the cycle weighted by duration
+//! (`"cycle_averaged"`: the geometry changes over many cycles, not within one). Then a slow
 //! step `dt` chosen so that no vertex wears deeper than `max_depth_fraction_of_clearance` of
 //! the current clearance (pocket clearance for pocket vertices, land clearance for land
-//! vertices), and so that no step crosses a duty-segment boundary; the map's depths times `dt`
+//! vertices), no life criterion's quantity advances by more than
+//! `max_criterion_fraction_per_step` of its way to its limit, and no step crosses a
+//! segment's end (in order) or the last cycle's (cycle-averaged); the map's depths times `dt`
 //! are removed from the meshes ([`removal`]), the clearances measured again ([`measure`]), and
-//! the next epoch starts from the last one's end state (or from the quasi-static start when the
-//! operating point changes). Ball and race wear are tracked as volumes.
+//! each segment's next epoch starts from its last one's end state (or from the quasi-static
+//! start when the operating point changes). Ball and race wear are tracked as volumes.
 //!
 //! **Life**: the first criterion of `[cosim.life]` reached (its time interpolated linearly
 //! within the epoch that crossed it); when the duty cycle (or `max_epochs`) ends first, each
 //! criterion is extrapolated from its trend over the recent epochs ([`life`]), with a 95 %
-//! interval, and the summary says so.
+//! interval, and the summary says so. Every criterion's own crossing (reached or
+//! extrapolated) is in the summary too, and the life in hours and in duty cycles.
 //! **Instability onset**: the first epoch whose cage verdict is unstable after a stable one,
 //! or whose mean pocket collision force exceeds `collision_force_growth_factor` times the
-//! first epoch's ([`crate::stability`] documents the verdict).
+//! first epoch's ([`crate::stability`] documents the verdict); cycle-averaged, each segment
+//! against its own earlier epochs.
 //! **Checkpoints**: after every epoch, `DIR/checkpoint.json` (the whole loop state, written to a
 //! temporary file and renamed, so a reader never sees half of it), the worn meshes of that
 //! epoch as OBJ, and `DIR/summary.json`. `--resume DIR` goes on from the last complete epoch;
@@ -24,17 +31,19 @@
 pub mod life;
 pub mod measure;
 pub mod removal;
+mod runs;
 
 use crate::dynamics::observe::Sink;
 use crate::dynamics::{DynamicsError, Setup, State};
 use crate::geometry::at_speed::{CageSurfaces, RestSurfaces, SurfacesError};
 use crate::geometry::mesh::{self, Mesh};
 use crate::model::{Model, OperatingPoint};
-use crate::observed::run_observed;
+use crate::scenario::schema::SegmentEvaluation;
 use crate::stability::Stability;
-use crate::wear::map::{WearMap, WearMapSink};
+use crate::wear::map::WearMap;
 use crate::wear::rates::WearRates;
 use rayon::prelude::*;
+use runs::FastLoop;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -42,8 +51,12 @@ const HOUR: f64 = 3600.0;
 
 #[derive(Debug, thiserror::Error)]
 pub enum CosimError {
-    #[error("epoch {epoch}: fast loop: {source}")]
-    Dynamics { epoch: u32, source: DynamicsError },
+    #[error("epoch {epoch}, segment \"{segment}\": fast loop: {source}")]
+    Dynamics {
+        epoch: u32,
+        segment: String,
+        source: DynamicsError,
+    },
     #[error("epoch {epoch}: worn geometry is no longer a valid surface: {source}")]
     Worn { epoch: u32, source: SurfacesError },
     #[error("cage surfaces: {0}")]
@@ -65,12 +78,19 @@ pub struct Segment {
 #[derive(Debug, Clone, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct EpochRecord {
     pub epoch: u32,
+    /// The segment whose fast loop the record's rates and stability are: the one run (in
+    /// order), or, cycle-averaged, the one that wore the cage most this epoch (the rates are
+    /// then the cycle's average; `segments` has each).
     pub segment: String,
     /// Wear time at the start and end of the epoch's slow step, h.
     pub start_hours: f64,
     pub end_hours: f64,
+    /// Duty cycles completed at the end of the step (wear time over the cycle's duration).
+    #[serde(default)]
+    pub end_cycles: f64,
+    /// Over all of the epoch's fast loops.
     pub shaft_revolutions: f64,
-    /// Simulated time of the epoch's fast loop, s (0 in checkpoints older than recordings).
+    /// Simulated time of the epoch's fast loops, s (0 in checkpoints older than recordings).
     #[serde(default)]
     pub simulated_time_s: f64,
     pub wall_time_s: f64,
@@ -86,6 +106,7 @@ pub struct EpochRecord {
     /// this clearance.
     #[serde(default)]
     pub operating_land_clearance_m: f64,
+    /// The wear rates the step removed (cycle-averaged: weighted by the segments' durations).
     pub wear_rates_m3_s: WearRates,
     pub wear_converged: bool,
     /// Deepest wear on any pocket and on the land so far (end of the step), m.
@@ -99,6 +120,9 @@ pub struct EpochRecord {
     pub inner_race_worn_volume_m3: f64,
     pub outer_race_worn_volume_m3: f64,
     pub stability: StabilityRecord,
+    /// Each fast loop of the epoch, in the cycle's order (one when segments run in order).
+    #[serde(default)]
+    pub segments: Vec<SegmentRunRecord>,
 }
 
 impl EpochRecord {
@@ -106,6 +130,20 @@ impl EpochRecord {
     pub fn deepest_wear_m(&self) -> f64 {
         self.max_pocket_depth_m.max(self.max_land_depth_m)
     }
+}
+
+/// One segment's fast loop in an epoch.
+#[derive(Debug, Clone, Serialize, Deserialize, schemars::JsonSchema)]
+pub struct SegmentRunRecord {
+    pub segment: String,
+    /// Its share of the cycle's time: the weight of its rates in the removal (1 in order).
+    pub weight: f64,
+    pub shaft_revolutions: f64,
+    pub simulated_time_s: f64,
+    pub operating_land_clearance_m: f64,
+    pub wear_rates_m3_s: WearRates,
+    pub wear_converged: bool,
+    pub stability: StabilityRecord,
 }
 
 /// The epoch's cage stability figures (a subset of [`Stability`], plain data).
@@ -144,10 +182,17 @@ impl From<&Stability> for StabilityRecord {
     }
 }
 
+/// Where a life criterion is (or would be) reached.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub struct Life {
     pub criterion: String,
     pub hours: f64,
+    /// The same in duty cycles.
+    #[serde(default)]
+    pub cycles: f64,
+    /// The epoch whose step crossed it (none when extrapolated).
+    #[serde(default)]
+    pub epoch: Option<u32>,
     pub extrapolated: bool,
     /// When extrapolated: the epochs the trend was fitted over, and the 95 % interval of the
     /// crossing from the trend's slope (`hours_high` null when the slope's band reaches zero).
@@ -167,12 +212,32 @@ pub struct Onset {
     pub reason: String,
 }
 
+/// The cage volume one segment of the cycle has worn away so far, m^3.
+#[derive(Debug, Clone, Default, Serialize, Deserialize, PartialEq)]
+pub struct SegmentWear {
+    pub segment: String,
+    pub pockets_m3: f64,
+    pub land_m3: f64,
+}
+
+/// The end of a segment's last fast loop: the next epoch at that segment continues from it
+/// and grows the cage at its mean speed (rad/s).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct RunEnd {
+    /// Which fast loop it ends: the segment's index in the flattened duty cycle (in order)
+    /// or in the cycle (cycle-averaged).
+    pub key: usize,
+    pub state: State,
+    pub cage_speed_rad_s: f64,
+}
+
 /// The whole state of the loop: what a checkpoint holds.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Progress {
     pub epoch: u32,
     pub hours: f64,
-    /// Index into the flattened duty cycle (segments times repeats) and hours done in it.
+    /// In order: index into the flattened duty cycle (segments times repeats) and hours done
+    /// in it (unused cycle-averaged).
     pub segment: usize,
     pub segment_hours: f64,
     pub surfaces: RestSurfaces,
@@ -183,14 +248,18 @@ pub struct Progress {
     pub balls_worn_volume_m3: f64,
     pub inner_race_worn_volume_m3: f64,
     pub outer_race_worn_volume_m3: f64,
-    /// The last epoch's end state and the segment it ran at.
-    pub last_state: Option<(usize, State)>,
-    /// The cage's mean speed in the last epoch, rad/s: the next epoch at the same operating
-    /// point grows the cage at it.
+    /// Each distinct segment's share of the cage's worn volume, in the cycle's order.
     #[serde(default)]
-    pub cage_speed_rad_s: Option<f64>,
+    pub segment_wear: Vec<SegmentWear>,
+    /// The last epoch's fast-loop ends.
+    #[serde(default)]
+    pub ends: Vec<RunEnd>,
     pub records: Vec<EpochRecord>,
+    /// The life: the earliest of `criteria` (reached ones before extrapolated ones).
     pub life: Option<Life>,
+    /// Each life criterion's crossing, once known.
+    #[serde(default)]
+    pub criteria: Vec<Life>,
     pub instability_onset: Option<Onset>,
     pub finished: bool,
     /// Ties the run's Rerun files together (a resumed run writes a second file). A checkpoint
@@ -203,34 +272,65 @@ pub struct Progress {
 #[derive(Debug, Clone, Serialize)]
 pub struct CosimSummary<'a> {
     pub scenario: &'a str,
+    /// The duty cycle's duration, h, and how the segments were worn through.
+    pub cycle_hours: f64,
+    pub segment_evaluation: SegmentEvaluation,
     pub epochs: &'a [EpochRecord],
     pub life: &'a Option<Life>,
+    /// Every life criterion's crossing, reached or extrapolated.
+    pub criteria: &'a [Life],
+    /// Each segment's share of the cage's worn volume.
+    pub segments: Vec<SegmentShare>,
     pub instability_onset: &'a Option<Onset>,
     pub finished: bool,
 }
 
-/// The duty cycle flattened: segments in order, repeated; one segment at `[operating]` for
+/// A segment's part in the cage's wear.
+#[derive(Debug, Clone, Serialize)]
+pub struct SegmentShare {
+    pub segment: String,
+    /// Its duration in one cycle, h, and its share of the cycle's time.
+    pub duration_h: f64,
+    pub time_share: f64,
+    /// Cage volume it wore, m^3, and its share of the pockets', the land's and all the
+    /// cage's worn volume.
+    pub pockets_worn_m3: f64,
+    pub land_worn_m3: f64,
+    pub pocket_share: f64,
+    pub land_share: f64,
+    pub cage_share: f64,
+}
+
+/// The duty cycle once: its segments in order; one segment at `[operating]` for
 /// `default_duration_h` when the scenario gives none.
-pub fn duty_cycle(model: &Model) -> Vec<Segment> {
+pub fn cycle(model: &Model) -> Vec<Segment> {
     let c = &model.cosim;
-    let o = &model.operating;
-    let base: Vec<Segment> = if c.duty_cycle.is_empty() {
-        vec![Segment {
+    if c.duty_cycle.is_empty() {
+        return vec![Segment {
             name: "operating point".into(),
             duration_h: c.default_duration_h,
-            operating: *o,
-        }]
-    } else {
-        c.duty_cycle
-            .iter()
-            .map(|s| Segment {
-                name: s.name.clone(),
-                duration_h: s.duration_h,
-                operating: o.for_segment(s),
-            })
-            .collect()
-    };
-    (0..c.repeat_duty_cycle)
+            operating: model.operating,
+        }];
+    }
+    c.duty_cycle
+        .iter()
+        .map(|s| Segment {
+            name: s.name.clone(),
+            duration_h: s.duration_h,
+            operating: model.operating.for_segment(s),
+        })
+        .collect()
+}
+
+/// The duty cycle's duration, h.
+pub fn cycle_hours(model: &Model) -> f64 {
+    cycle(model).iter().map(|s| s.duration_h).sum()
+}
+
+/// The duty cycle flattened: segments in order, repeated.
+pub fn duty_cycle(model: &Model) -> Vec<Segment> {
+    let base = cycle(model);
+    (0..model.cosim.repeat_duty_cycle)
         .flat_map(|_| base.clone())
         .collect()
 }
@@ -255,28 +355,101 @@ impl Progress {
             balls_worn_volume_m3: 0.0,
             inner_race_worn_volume_m3: 0.0,
             outer_race_worn_volume_m3: 0.0,
-            last_state: None,
-            cage_speed_rad_s: None,
+            segment_wear: cycle(model)
+                .into_iter()
+                .map(|s| SegmentWear {
+                    segment: s.name,
+                    ..SegmentWear::default()
+                })
+                .collect(),
+            ends: Vec::new(),
             records: Vec::new(),
             life: None,
+            criteria: Vec::new(),
             instability_onset: None,
             finished: false,
             recording_id: new_recording_id(),
         })
     }
+
+    /// The summary of the loop as it stands.
+    pub fn summary<'a>(&'a self, model: &'a Model) -> CosimSummary<'a> {
+        let segments = cycle(model);
+        let hours = cycle_hours(model);
+        let total = |f: &dyn Fn(&SegmentWear) -> f64| self.segment_wear.iter().map(f).sum::<f64>();
+        let (pockets, land) = (total(&|w| w.pockets_m3), total(&|w| w.land_m3));
+        let share = |part: f64, whole: f64| if whole > 0.0 { part / whole } else { 0.0 };
+        CosimSummary {
+            scenario: &model.name,
+            cycle_hours: hours,
+            segment_evaluation: model.cosim.segments,
+            epochs: &self.records,
+            life: &self.life,
+            criteria: &self.criteria,
+            segments: segments
+                .iter()
+                .zip(&self.segment_wear)
+                .map(|(s, w)| SegmentShare {
+                    segment: s.name.clone(),
+                    duration_h: s.duration_h,
+                    time_share: share(s.duration_h, hours),
+                    pockets_worn_m3: w.pockets_m3,
+                    land_worn_m3: w.land_m3,
+                    pocket_share: share(w.pockets_m3, pockets),
+                    land_share: share(w.land_m3, land),
+                    cage_share: share(w.pockets_m3 + w.land_m3, pockets + land),
+                })
+                .collect(),
+            instability_onset: &self.instability_onset,
+            finished: self.finished,
+        }
+    }
 }
 
 /// What the loop tells its caller (output files, progress, the terminal).
 pub trait Observer {
-    /// The sink for the fast loop of `epoch`, about to run `revolutions` on `setup`.
+    /// The sink for the fast loop of `epoch`, about to run `revolutions` on `setup` on this
+    /// thread.
     fn fast_loop(&mut self, epoch: u32, setup: &Setup, revolutions: f64) -> &mut dyn Sink;
+    /// That fast loop ended after `simulated_time_s`.
+    fn fast_loop_done(&mut self, simulated_time_s: f64) -> Result<(), String>;
+    /// A sink for a fast loop of `epoch` at `segment` that runs on another thread beside
+    /// others: it keeps what it sees until the loop hands it back to [`Observer::replay`], in
+    /// the cycle's order. By default it keeps nothing.
+    fn detached(
+        &mut self,
+        _epoch: u32,
+        _segment: &str,
+        _setup: &Setup,
+        _revolutions: f64,
+    ) -> Box<dyn Detached> {
+        Box::new(Discard)
+    }
+    /// A detached fast loop's sink, back after it ended after `simulated_time_s` (in the
+    /// cycle's order, also when a later one failed).
+    fn replay(&mut self, _sink: Box<dyn Detached>, _simulated_time_s: f64) -> Result<(), String> {
+        Ok(())
+    }
     /// The epoch whose record is last in `progress` is done and checkpointed.
     fn epoch_done(&mut self, model: &Model, progress: &Progress) -> Result<(), String>;
 }
 
+/// A sink that can run on another thread and be handed back whole ([`Observer::detached`]);
+/// the observer that made it gets it back as `Box<dyn Any>` to take its own type out.
+pub trait Detached: Sink + Send + std::any::Any {}
+
+/// A detached sink that keeps nothing.
+pub struct Discard;
+
+impl Sink for Discard {
+    fn record(&mut self, _sample: &crate::dynamics::observe::Sample) {}
+}
+
+impl Detached for Discard {}
+
 /// Run (or go on with) the loop, writing checkpoints, meshes and the summary into `out`;
 /// `observer` sees every epoch's samples and every finished epoch. An epoch's stages, in order:
-/// the fast loop, the clearances, the slow step, the removal, the record, the verdicts
+/// the fast loops, the clearances, the slow step, the removal, the record, the verdicts
 /// (onset, life), the files.
 pub fn run(
     model: &Model,
@@ -284,48 +457,77 @@ pub fn run(
     mut progress: Progress,
     observer: &mut dyn Observer,
 ) -> Result<Progress, CosimError> {
-    let segments = duty_cycle(model);
+    let cycle = cycle(model);
+    let in_order = duty_cycle(model);
     let cosim = &model.cosim;
+    let averaged = cosim.segments == SegmentEvaluation::CycleAveraged;
+    let cycle_h = cycle_hours(model);
+    let total_h = cycle_h * f64::from(cosim.repeat_duty_cycle);
     while !progress.finished {
-        if progress.segment >= segments.len() || progress.epoch >= cosim.max_epochs {
-            finish_extrapolated(model, &mut progress);
+        let cycles_done = if averaged {
+            progress.hours >= total_h * (1.0 - 1e-9)
+        } else {
+            progress.segment >= in_order.len()
+        };
+        if cycles_done || progress.epoch >= cosim.max_epochs {
+            life::finish_extrapolated(model, &mut progress);
             break;
         }
         let epoch = progress.epoch + 1;
-        let segment = &segments[progress.segment];
+        // This epoch's fast loops and the time left before a step must stop, s.
+        let (epoch_runs, left) = if averaged {
+            let runs = cycle
+                .iter()
+                .enumerate()
+                .map(|(key, segment)| runs::Run {
+                    key,
+                    cycle_index: key,
+                    segment,
+                    weight: segment.duration_h / cycle_h,
+                })
+                .collect::<Vec<_>>();
+            (runs, (total_h - progress.hours) * HOUR)
+        } else {
+            let segment = &in_order[progress.segment];
+            let run = runs::Run {
+                key: progress.segment,
+                cycle_index: progress.segment % cycle.len(),
+                segment,
+                weight: 1.0,
+            };
+            (vec![run], (segment.duration_h - progress.segment_hours) * HOUR)
+        };
         let wall = std::time::Instant::now();
         let clearances = Clearances::measure(model, &progress.surfaces);
-        let fast = fast_loop(model, &progress, &clearances, segment, epoch, observer)?;
-        let depth_rates = DepthRates::new(&progress.surfaces, fast.maps.map());
-        let segment_left = (segment.duration_h - progress.segment_hours) * HOUR;
+        let fast = runs::fast_loops(model, &progress, &clearances, &epoch_runs, epoch, observer)?;
+        let depth_rates = DepthRates::weighted(&progress.surfaces, &fast);
+        let rates = weighted_rates(&fast);
         let dt = slow_step(
             model,
             &progress,
             &depth_rates,
             &clearances,
-            fast.rates.cage_total,
-            segment_left,
+            rates.cage_total,
+            left,
         );
         let start_hours = progress.hours;
-        remove(
-            model,
-            &mut progress,
-            segment,
-            &fast,
-            &depth_rates,
-            dt,
-            epoch,
-        )?;
+        remove(model, &mut progress, &fast, &rates, &depth_rates, dt, epoch)?;
+        if !averaged
+            && progress.segment_hours >= in_order[progress.segment].duration_h * (1.0 - 1e-9)
+        {
+            progress.segment += 1;
+            progress.segment_hours = 0.0;
+        }
         let record = EpochRecord {
             epoch,
-            segment: segment.name.clone(),
             start_hours,
+            end_cycles: progress.hours / cycle_h,
             wall_time_s: wall.elapsed().as_secs_f64(),
-            ..epoch_record(model, &progress, &fast, &clearances)
+            ..epoch_record(model, &progress, &fast, rates, &clearances)
         };
         detect_onset(model, &mut progress, &record);
         progress.records.push(record);
-        check_life(model, &mut progress);
+        life::check_life(model, &mut progress);
         // The observer's files first: a run killed between the two repeats this epoch on
         // resume, and the observer's record of it is dropped then ([`crate::output::mcap`]).
         observer
@@ -340,66 +542,22 @@ pub fn run(
     Ok(progress)
 }
 
-/// What an epoch's fast loop leaves for the slow step.
-struct FastLoop {
-    /// The operating (at speed) diametral land clearance it ran with, opened by the land's
-    /// wear, m.
-    land_clearance: f64,
-    report: crate::dynamics::RunReport,
-    end: State,
-    rates: WearRates,
-    converged: bool,
-    stability: Stability,
-    maps: WearMapSink,
-}
-
-/// The fast loop of `epoch` at `segment`'s operating point on the current (worn) surfaces:
-/// it continues the last epoch's motion when the operating point has not changed, and
-/// restarts from the quasi-static equilibrium when it has. The run's clock and worn volumes
-/// start at 0.
-fn fast_loop(
-    model: &Model,
-    progress: &Progress,
-    clearances: &Clearances,
-    segment: &Segment,
-    epoch: u32,
-    observer: &mut dyn Observer,
-) -> Result<FastLoop, CosimError> {
-    let op = segment.operating;
-    // The cage grows at the speed it ran at in the last epoch when the motion continues.
-    let continues = matches!(&progress.last_state, Some((s, _)) if *s == progress.segment);
-    let cage_speed = progress.cage_speed_rad_s.filter(|_| continues);
-    let mut setup = Setup::with_surfaces(model, &op, &progress.surfaces, cage_speed)
-        .map_err(|source| CosimError::Dynamics { epoch, source })?;
-    // The operating land clearance the cage's orbit is measured against: as made at speed,
-    // opened by what wear has removed from the land since the first epoch (measured at rest).
-    // The contacts themselves run on the worn surfaces.
-    let as_made_land = progress
-        .records
-        .first()
-        .map_or(clearances.land, |r| r.land_clearance_m);
-    setup.land_clearance += clearances.land - as_made_land;
-    let mut start = match &progress.last_state {
-        Some((_, state)) if continues => state.clone(),
-        _ => setup.start.clone(),
-    };
-    start.time = 0.0;
-    start.wear = crate::dynamics::state::Wear::zero(model.balls.count);
-    let revolutions = model.run.revolutions;
-    let sink = observer.fast_loop(epoch, &setup, revolutions);
-    let observed = run_observed(model, &setup, &start, revolutions, sink);
-    let (report, end) = observed
-        .outcome
-        .map_err(|source| CosimError::Dynamics { epoch, source })?;
-    Ok(FastLoop {
-        land_clearance: setup.land_clearance,
-        report,
-        end,
-        rates: observed.wear.rates(),
-        converged: observed.wear.convergence().converged,
-        stability: observed.stability.stability(),
-        maps: observed.maps,
-    })
+/// The wear volume rates of an epoch's fast loops, weighted by their shares of the cycle.
+fn weighted_rates(fast: &[FastLoop]) -> WearRates {
+    let mut sum = WearRates::default();
+    for f in fast {
+        let add = |into: &mut Vec<f64>, from: &[f64]| {
+            into.resize(from.len(), 0.0);
+            into.iter_mut().zip(from).for_each(|(a, b)| *a += f.weight * b);
+        };
+        add(&mut sum.balls, &f.rates.balls);
+        add(&mut sum.cage_pockets, &f.rates.cage_pockets);
+        sum.inner_race += f.weight * f.rates.inner_race;
+        sum.outer_race += f.weight * f.rates.outer_race;
+        sum.cage_land += f.weight * f.rates.cage_land;
+        sum.cage_total += f.weight * f.rates.cage_total;
+    }
+    sum
 }
 
 /// The heights (m, along the pocket axis from the pitch circle) at which a pocket's clearance
@@ -450,7 +608,7 @@ impl Clearances {
 }
 
 /// Worn-depth rates per vertex (m/s) of every pocket and of the guiding surface, from the fast
-/// loop's per-face map.
+/// loops' per-face maps, weighted by their shares of the cycle.
 struct DepthRates {
     pockets: Vec<Vec<f64>>,
     land: Vec<f64>,
@@ -473,6 +631,28 @@ impl DepthRates {
                 &map.land.iter().map(|h| h / t).collect::<Vec<_>>(),
             ),
         }
+    }
+
+    fn weighted(surfaces: &RestSurfaces, fast: &[FastLoop]) -> Self {
+        let mut sum = Self {
+            pockets: surfaces
+                .pockets
+                .iter()
+                .map(|m| vec![0.0; m.vertices.len()])
+                .collect(),
+            land: vec![0.0; surfaces.guide.vertices.len()],
+        };
+        for f in fast {
+            let one = Self::new(surfaces, f.maps.map());
+            let add = |into: &mut [f64], from: &[f64]| {
+                into.iter_mut().zip(from).for_each(|(a, b)| *a += f.weight * b);
+            };
+            for (into, from) in sum.pockets.iter_mut().zip(&one.pockets) {
+                add(into, from);
+            }
+            add(&mut sum.land, &one.land);
+        }
+        sum
     }
 }
 
@@ -594,12 +774,13 @@ fn criteria_advance(
 }
 
 /// Remove `dt` of wear from the surfaces (checking they stay valid), and advance the loop
-/// state: depths, worn volumes, the clock, the segment, the end state, the epoch count.
+/// state: depths, worn volumes (all, and each segment's share of the cage's), the clock, the
+/// fast loops' ends, the epoch count. `volumes`: the epoch's weighted volume rates.
 fn remove(
     model: &Model,
     progress: &mut Progress,
-    segment: &Segment,
-    fast: &FastLoop,
+    fast: &[FastLoop],
+    volumes: &WearRates,
     rates: &DepthRates,
     dt: f64,
     epoch: u32,
@@ -624,46 +805,61 @@ fn remove(
         .iter_mut()
         .zip(&rates.land)
         .for_each(|(h, v)| *h += v * dt);
-    let volumes = &fast.rates;
     progress.cage_worn_volume_m3 += volumes.cage_total * dt;
     progress.balls_worn_volume_m3 += volumes.balls.iter().sum::<f64>() * dt;
     progress.inner_race_worn_volume_m3 += volumes.inner_race * dt;
     progress.outer_race_worn_volume_m3 += volumes.outer_race * dt;
+    for f in fast {
+        if let Some(w) = progress.segment_wear.get_mut(f.cycle_index) {
+            w.pockets_m3 += f.weight * f.rates.cage_pockets.iter().sum::<f64>() * dt;
+            w.land_m3 += f.weight * f.rates.cage_land * dt;
+        }
+    }
     progress.hours += dt / HOUR;
     progress.segment_hours += dt / HOUR;
     progress.surfaces = worn;
-    progress.last_state = Some((progress.segment, fast.end.clone()));
-    progress.cage_speed_rad_s = Some(fast.stability.speed_mean_rad_s);
-    if progress.segment_hours >= segment.duration_h * (1.0 - 1e-9) {
-        progress.segment += 1;
-        progress.segment_hours = 0.0;
-    }
+    progress.ends = fast
+        .iter()
+        .map(|f| RunEnd {
+            key: f.key,
+            state: f.end.clone(),
+            cage_speed_rad_s: f.stability.speed_mean_rad_s,
+        })
+        .collect();
     progress.epoch = epoch;
     Ok(())
 }
 
-/// The epoch's record from the loop state after its removal (the epoch number, segment, start
-/// and wall time left for the caller).
+/// The epoch's record from the loop state after its removal (the epoch number, start, cycles
+/// and wall time left for the caller). Its stability and land clearance are those of the fast
+/// loop that wore the cage most (the only one in order).
 fn epoch_record(
     model: &Model,
     progress: &Progress,
-    fast: &FastLoop,
+    fast: &[FastLoop],
+    rates: WearRates,
     clearances: &Clearances,
 ) -> EpochRecord {
+    let main = fast
+        .iter()
+        .max_by(|a, b| (a.weight * a.rates.cage_total).total_cmp(&(b.weight * b.rates.cage_total)))
+        .expect("an epoch runs at least one fast loop");
+    let sum = |f: &dyn Fn(&FastLoop) -> f64| fast.iter().map(f).sum::<f64>();
     EpochRecord {
         epoch: 0,
-        segment: String::new(),
+        segment: main.name.clone(),
         start_hours: 0.0,
         end_hours: progress.hours,
-        shaft_revolutions: fast.report.shaft_revolutions,
-        simulated_time_s: fast.report.simulated_time_s,
+        end_cycles: 0.0,
+        shaft_revolutions: sum(&|f| f.report.shaft_revolutions),
+        simulated_time_s: sum(&|f| f.report.simulated_time_s),
         wall_time_s: 0.0,
         pocket_clearance_mean_m: clearances.pocket_mean,
         pocket_clearance_max_m: clearances.pocket_max,
         land_clearance_m: clearances.land,
-        operating_land_clearance_m: fast.land_clearance,
-        wear_rates_m3_s: fast.rates.clone(),
-        wear_converged: fast.converged,
+        operating_land_clearance_m: main.land_clearance,
+        wear_rates_m3_s: rates,
+        wear_converged: fast.iter().all(|f| f.converged),
         max_pocket_depth_m: progress
             .pocket_depths
             .iter()
@@ -680,7 +876,20 @@ fn epoch_record(
         balls_worn_volume_m3: progress.balls_worn_volume_m3,
         inner_race_worn_volume_m3: progress.inner_race_worn_volume_m3,
         outer_race_worn_volume_m3: progress.outer_race_worn_volume_m3,
-        stability: StabilityRecord::from(&fast.stability),
+        stability: StabilityRecord::from(&main.stability),
+        segments: fast
+            .iter()
+            .map(|f| SegmentRunRecord {
+                segment: f.name.clone(),
+                weight: f.weight,
+                shaft_revolutions: f.report.shaft_revolutions,
+                simulated_time_s: f.report.simulated_time_s,
+                operating_land_clearance_m: f.land_clearance,
+                wear_rates_m3_s: f.rates.clone(),
+                wear_converged: f.converged,
+                stability: StabilityRecord::from(&f.stability),
+            })
+            .collect(),
     }
 }
 
@@ -693,37 +902,41 @@ fn new_recording_id() -> String {
 }
 
 /// The first stable-to-unstable change, or the first epoch whose mean collision force has grown
-/// past the scenario's factor of the first epoch's.
+/// past the scenario's factor of the first epoch's; cycle-averaged, each segment's fast loop
+/// against that segment's earlier ones.
 fn detect_onset(model: &Model, progress: &mut Progress, record: &EpochRecord) {
     if progress.instability_onset.is_some() {
         return;
     }
-    let Some(first) = progress.records.first() else {
-        return;
-    };
     let factor = model.cosim.instability.collision_force_growth_factor;
-    let was_stable = progress.records.iter().any(|r| r.stability.stable);
-    let reason = if was_stable && !record.stability.stable {
-        let from = progress
-            .records
-            .last()
-            .and_then(|r| r.stability.regime)
-            .map_or("stable".to_string(), |r| r.to_string());
-        Some(format!(
-            "the cage's regime turned from {from} to erratic ({})",
-            record.stability.criterion
-        ))
-    } else if first.stability.pocket_force_mean_n > 0.0
-        && record.stability.pocket_force_mean_n > factor * first.stability.pocket_force_mean_n
-    {
-        Some(format!(
-            "mean pocket collision force {:.2} N above {factor} times the first epoch's {:.2} N",
-            record.stability.pocket_force_mean_n, first.stability.pocket_force_mean_n
-        ))
-    } else {
-        None
-    };
-    if let Some(reason) = reason {
+    let streams: Vec<(Option<&str>, Vec<&StabilityRecord>, &StabilityRecord)> =
+        if model.cosim.segments == SegmentEvaluation::CycleAveraged {
+            record
+                .segments
+                .iter()
+                .enumerate()
+                .map(|(k, now)| {
+                    let earlier = progress
+                        .records
+                        .iter()
+                        .filter_map(|r| r.segments.get(k))
+                        .map(|s| &s.stability)
+                        .collect();
+                    (Some(now.segment.as_str()), earlier, &now.stability)
+                })
+                .collect()
+        } else {
+            let earlier = progress.records.iter().map(|r| &r.stability).collect();
+            vec![(None, earlier, &record.stability)]
+        };
+    let found = streams.into_iter().find_map(|(segment, earlier, now)| {
+        let reason = onset_reason(factor, &earlier, now)?;
+        Some(match segment {
+            Some(name) => format!("{name}: {reason}"),
+            None => reason,
+        })
+    });
+    if let Some(reason) = found {
         progress.instability_onset = Some(Onset {
             epoch: record.epoch,
             hours: record.start_hours,
@@ -733,125 +946,29 @@ fn detect_onset(model: &Model, progress: &mut Progress, record: &EpochRecord) {
     }
 }
 
-/// Stop at the first life criterion reached; its time interpolated within the epoch.
-fn check_life(model: &Model, progress: &mut Progress) {
-    let life = &model.cosim.life;
-    let Some(last) = progress.records.last() else {
-        return;
-    };
-    let clearance_now = progress
-        .surfaces
-        .pockets
-        .iter()
-        .map(|m| pocket_clearance(model, m))
-        .fold(f64::NAN, f64::max);
-    let depth_now = last.deepest_wear_m();
-    let previous_depth = progress
-        .records
-        .iter()
-        .rev()
-        .nth(1)
-        .map_or(0.0, EpochRecord::deepest_wear_m);
-    let previous_volume = progress
-        .records
-        .iter()
-        .rev()
-        .nth(1)
-        .map_or(0.0, |r| r.cage_worn_volume_m3);
-    let (h0, h1) = (last.start_hours, last.end_hours);
-    let cross = |before: f64, after: f64, limit: f64| -> Option<f64> {
-        (after >= limit && after > before)
-            .then(|| h0 + (h1 - h0) * ((limit - before) / (after - before)).clamp(0.0, 1.0))
-    };
-    let mut reached: Vec<(String, f64)> = Vec::new();
-    if let Some(limit) = life.pocket_clearance_limit_mm {
-        if let Some(h) = cross(last.pocket_clearance_max_m, clearance_now, limit * 1e-3) {
-            reached.push(("pocket clearance limit".into(), h));
-        }
+/// Why `now` is the onset after the `earlier` epochs' verdicts (none for the first epoch).
+fn onset_reason(factor: f64, earlier: &[&StabilityRecord], now: &StabilityRecord) -> Option<String> {
+    let first = earlier.first()?;
+    let was_stable = earlier.iter().any(|r| r.stable);
+    if was_stable && !now.stable {
+        let from = earlier
+            .last()
+            .and_then(|r| r.regime)
+            .map_or("stable".to_string(), |r| r.to_string());
+        Some(format!(
+            "the cage's regime turned from {from} to erratic ({})",
+            now.criterion
+        ))
+    } else if first.pocket_force_mean_n > 0.0
+        && now.pocket_force_mean_n > factor * first.pocket_force_mean_n
+    {
+        Some(format!(
+            "mean pocket collision force {:.2} N above {factor} times the first epoch's {:.2} N",
+            now.pocket_force_mean_n, first.pocket_force_mean_n
+        ))
+    } else {
+        None
     }
-    if let Some(limit) = life.max_wear_depth_mm {
-        if let Some(h) = cross(previous_depth, depth_now, limit * 1e-3) {
-            reached.push(("maximum wear depth".into(), h));
-        }
-    }
-    if let Some(limit) = life.lubricant_volume_budget_mm3 {
-        if let Some(h) = cross(previous_volume, progress.cage_worn_volume_m3, limit * 1e-9) {
-            reached.push(("lubricant volume budget".into(), h));
-        }
-    }
-    if let Some(limit) = life.min_wall_thickness_mm {
-        // A thinning wall crosses its limit downwards: the same rule on the negated values.
-        let previous_wall = progress
-            .records
-            .iter()
-            .rev()
-            .nth(1)
-            .map_or(last.min_wall_thickness_m + f64::MIN_POSITIVE, |r| {
-                r.min_wall_thickness_m
-            });
-        if let Some(h) = cross(-previous_wall, -last.min_wall_thickness_m, -limit * 1e-3) {
-            reached.push(("minimum wall thickness".into(), h));
-        }
-    }
-    if let Some((criterion, hours)) = reached.into_iter().min_by(|a, b| a.1.total_cmp(&b.1)) {
-        progress.life = Some(Life {
-            criterion,
-            hours,
-            extrapolated: false,
-            trend_epochs: None,
-            hours_low: None,
-            hours_high: None,
-        });
-        progress.finished = true;
-    }
-}
-
-/// The duty cycle (or the epoch limit) ended before any criterion: extrapolate each from its
-/// trend over the recent epochs ([`life`]), the earliest crossing the life, with its 95 %
-/// interval.
-fn finish_extrapolated(model: &Model, progress: &mut Progress) {
-    progress.finished = true;
-    let limits = &model.cosim.life;
-    let recent = &progress.records[life::recent(progress.records.len())];
-    // Each criterion: its quantity per epoch (rising towards the limit) and the limit.
-    let mut criteria: Vec<(&str, Vec<(f64, f64)>, f64)> = Vec::new();
-    if let Some(limit) = limits.pocket_clearance_limit_mm {
-        // Measured at each epoch's start, before its removal.
-        let points = recent
-            .iter()
-            .map(|r| (r.start_hours, r.pocket_clearance_max_m));
-        criteria.push(("pocket clearance limit", points.collect(), limit * 1e-3));
-    }
-    if let Some(limit) = limits.max_wear_depth_mm {
-        let points = recent.iter().map(|r| (r.end_hours, r.deepest_wear_m()));
-        criteria.push(("maximum wear depth", points.collect(), limit * 1e-3));
-    }
-    if let Some(limit) = limits.lubricant_volume_budget_mm3 {
-        let points = recent.iter().map(|r| (r.end_hours, r.cage_worn_volume_m3));
-        criteria.push(("lubricant volume budget", points.collect(), limit * 1e-9));
-    }
-    if let Some(limit) = limits.min_wall_thickness_mm {
-        // A thinning wall: the negated thickness rises towards the negated limit.
-        let points = recent
-            .iter()
-            .map(|r| (r.end_hours, -r.min_wall_thickness_m));
-        criteria.push(("minimum wall thickness", points.collect(), -limit * 1e-3));
-    }
-    progress.life = criteria
-        .into_iter()
-        .filter_map(|(name, points, limit)| {
-            let trend = life::trend(&points)?;
-            let (hours, low, high) = life::crossing(&trend, limit)?;
-            Some(Life {
-                criterion: name.to_string(),
-                hours,
-                extrapolated: true,
-                trend_epochs: Some(trend.points),
-                hours_low: Some(low),
-                hours_high: high,
-            })
-        })
-        .min_by(|a, b| a.hours.total_cmp(&b.hours));
 }
 
 /// Write the checkpoint (atomically), this epoch's worn meshes and the summary.
@@ -890,16 +1007,9 @@ fn checkpoint(model: &Model, out: &Path, progress: &Progress) -> Result<(), Cosi
         &out.join("checkpoint.json"),
         &serde_json::to_string(progress).map_err(|e| io(out, &e))?,
     )?;
-    let summary = CosimSummary {
-        scenario: &model.name,
-        epochs: &progress.records,
-        life: &progress.life,
-        instability_onset: &progress.instability_onset,
-        finished: progress.finished,
-    };
     write_atomic(
         &out.join("summary.json"),
-        &serde_json::to_string_pretty(&summary).map_err(|e| io(out, &e))?,
+        &serde_json::to_string_pretty(&progress.summary(model)).map_err(|e| io(out, &e))?,
     )
 }
 

@@ -3,7 +3,7 @@
 //! and standard deviation (for time histories, over the samples after the start-up transient).
 
 use super::frames::Frame;
-use crate::cosim::{EpochRecord, Onset};
+use crate::cosim::{CosimSummary, EpochRecord};
 use plotters::prelude::*;
 use std::f64::consts::TAU;
 use std::path::{Path, PathBuf};
@@ -31,7 +31,7 @@ pub fn mean_std(values: impl Iterator<Item = f64> + Clone) -> (f64, f64) {
 
 /// A number to four significant figures, in plain or exponent form as its size suits, without
 /// trailing zeros.
-pub(crate) fn figure(v: f64) -> String {
+pub fn figure(v: f64) -> String {
     let a = v.abs();
     if !v.is_finite() || v == 0.0 {
         return format!("{v}");
@@ -98,6 +98,12 @@ pub struct Marker {
     pub label: String,
 }
 
+/// Thin grey vertical lines at `xs`, with one legend entry.
+pub struct Boundaries {
+    pub xs: Vec<f64>,
+    pub label: String,
+}
+
 /// Which part of the series a line plot draws and its legend sums up.
 pub struct Span<'a> {
     /// The legend's mean and standard deviation are over the points with `x >= stats_from`.
@@ -107,6 +113,8 @@ pub struct Span<'a> {
     pub window: Option<(f64, f64)>,
     /// A black vertical line at each.
     pub markers: &'a [Marker],
+    /// Grey lines behind the curves (segment boundaries), if any.
+    pub boundaries: Option<&'a Boundaries>,
 }
 
 impl Span<'_> {
@@ -116,6 +124,7 @@ impl Span<'_> {
             stats_from,
             window: None,
             markers: &[],
+            boundaries: None,
         }
     }
 }
@@ -191,6 +200,15 @@ pub fn line_plot(
         .axis_desc_style(("sans-serif", 18))
         .draw()
         .map_err(|e| err(&e))?;
+    if let Some(b) = span.boundaries {
+        let grey = RGBColor(170, 170, 170);
+        let lines = b.xs.iter().filter(|x| x.is_finite() && **x >= x0 && **x <= x1);
+        chart
+            .draw_series(lines.map(|&x| PathElement::new([(x, y0), (x, y1)], grey.stroke_width(1))))
+            .map_err(|e| err(&e))?
+            .label(b.label.clone())
+            .legend(move |(x, y)| PathElement::new([(x, y - 6), (x, y + 6)], grey.stroke_width(2)));
+    }
     for (k, s) in series.iter().enumerate() {
         let colour = PALETTE[k % PALETTE.len()];
         let (mean, sd) = mean_std(s.points.iter().filter(|p| p.0 >= stats_from).map(|p| p.1));
@@ -355,6 +373,7 @@ pub fn fast_loop_plots(
         stats_from: 1e3 * stats_from,
         window: Some((1e3 * from, 1e3 * end)),
         markers: &[],
+        boundaries: None,
     };
     let whole = Span::from(1e3 * stats_from);
     // "last 5 of 60 rev": where the window sits in the run (the legend's statistics are over
@@ -581,11 +600,9 @@ pub fn force_pattern_plots(
 
 /// The epochs' figures against wear time, into `dir`, the instability onset (when there was
 /// one) marked on the clearance, stability and collision plots; returns the files written.
-pub fn epoch_plots(
-    dir: &Path,
-    records: &[EpochRecord],
-    onset: Option<&Onset>,
-) -> Result<Vec<PathBuf>, PlotError> {
+pub fn epoch_plots(dir: &Path, summary: &CosimSummary<'_>) -> Result<Vec<PathBuf>, PlotError> {
+    let records = summary.epochs;
+    let onset = summary.instability_onset.as_ref();
     std::fs::create_dir_all(dir).map_err(|e| PlotError {
         path: dir.display().to_string(),
         reason: e.to_string(),
@@ -618,6 +635,7 @@ pub fn epoch_plots(
             stats_from: f64::NEG_INFINITY,
             window: None,
             markers,
+            boundaries: None,
         };
         line_plot(&path, title, x, y, &series, &span)?;
         written.push(path);
@@ -679,7 +697,203 @@ pub fn epoch_plots(
         ],
         &markers,
     )?;
+    if summary.segments.len() > 1 {
+        written.extend(cycle_plots(dir, summary)?);
+    }
     Ok(written)
+}
+
+/// A duty cycle of several segments: each segment's share of the cage's worn volume (stacked
+/// bars, pockets and land), and the clearances against duty cycles with the segments'
+/// boundaries marked.
+fn cycle_plots(dir: &Path, summary: &CosimSummary<'_>) -> Result<Vec<PathBuf>, PlotError> {
+    let shares = dir.join("wear_share_by_segment.png");
+    let total: f64 = summary
+        .segments
+        .iter()
+        .map(|s| s.pockets_worn_m3 + s.land_worn_m3)
+        .sum();
+    let percent = |v: f64| if total > 0.0 { 100.0 * v / total } else { 0.0 };
+    let bars: Vec<Bar> = summary
+        .segments
+        .iter()
+        .map(|s| Bar {
+            label: s.segment.clone(),
+            note: format!("{:.0} % of the time", 100.0 * s.time_share),
+            parts: vec![percent(s.pockets_worn_m3), percent(s.land_worn_m3)],
+        })
+        .collect();
+    stacked_bars(
+        &shares,
+        "Share of the cage's worn volume by duty segment",
+        "share of the cage's worn volume, %",
+        &["pockets", "guide land"],
+        &bars,
+    )?;
+    let cycles = dir.join("clearances_vs_cycles.png");
+    let per_cycle = summary.cycle_hours;
+    let curve = |label: &str, value: &dyn Fn(&EpochRecord) -> f64| Series {
+        label: label.into(),
+        points: summary
+            .epochs
+            .iter()
+            .map(|r| (r.start_hours / per_cycle, value(r)))
+            .chain(summary.life.iter().map(|l| (l.cycles, f64::NAN)))
+            .collect(),
+    };
+    // Each cycle's segment starts, while they can be told apart (else the cycles' starts).
+    let last = summary
+        .epochs
+        .last()
+        .map_or(1.0, |r| r.end_cycles)
+        .max(summary.life.as_ref().map_or(0.0, |l| l.cycles));
+    let starts: Vec<f64> = summary
+        .segments
+        .iter()
+        .scan(0.0, |at, s| {
+            let start = *at;
+            *at += s.time_share;
+            Some(start)
+        })
+        .collect();
+    let count = last.ceil() as usize;
+    let boundaries = if count * starts.len() <= 60 {
+        Boundaries {
+            xs: (0..count)
+                .flat_map(|k| starts.iter().map(move |f| k as f64 + f))
+                .collect(),
+            label: format!(
+                "segment starts ({})",
+                summary
+                    .segments
+                    .iter()
+                    .map(|s| s.segment.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+        }
+    } else {
+        Boundaries {
+            xs: (0..count.min(1000)).map(|k| k as f64).collect(),
+            label: "cycle starts".into(),
+        }
+    };
+    let markers: Vec<Marker> = summary
+        .life
+        .iter()
+        .map(|l| Marker {
+            x: l.cycles,
+            label: format!("life: {} cycles, by the {}", figure(l.cycles), l.criterion),
+        })
+        .collect();
+    line_plot(
+        &cycles,
+        "Diametral clearances at rest over the duty cycles (the wear of each cycle averaged)",
+        "duty cycles at the epoch's start",
+        "clearance, mm",
+        &[
+            curve("pocket (largest)", &|r| r.pocket_clearance_max_m * 1e3),
+            curve("pocket (mean)", &|r| r.pocket_clearance_mean_m * 1e3),
+            curve("guide land", &|r| r.land_clearance_m * 1e3),
+        ],
+        &Span {
+            stats_from: f64::NEG_INFINITY,
+            window: None,
+            markers: &markers,
+            boundaries: Some(&boundaries),
+        },
+    )?;
+    Ok(vec![shares, cycles])
+}
+
+/// One bar of a stacked bar plot: its label, a note under the label, and its parts, bottom
+/// first.
+pub struct Bar {
+    pub label: String,
+    pub note: String,
+    pub parts: Vec<f64>,
+}
+
+/// Bars side by side, each a stack of `parts` (named in `part_labels`, one colour each), with
+/// its label, its note and its total printed above it.
+pub fn stacked_bars(
+    path: &Path,
+    title: &str,
+    y_label: &str,
+    part_labels: &[&str],
+    bars: &[Bar],
+) -> Result<(), PlotError> {
+    register_font();
+    let err = |e: &dyn std::fmt::Display| PlotError {
+        path: path.display().to_string(),
+        reason: e.to_string(),
+    };
+    let top = bars
+        .iter()
+        .map(|b| b.parts.iter().sum::<f64>())
+        .fold(0.0, f64::max)
+        .max(f64::MIN_POSITIVE);
+    let n = bars.len().max(1);
+    let root = BitMapBackend::new(path, (1200, 700)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(&e))?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 26))
+        .margin(15)
+        .x_label_area_size(50)
+        .y_label_area_size(90)
+        .build_cartesian_2d(0.0..n as f64, 0.0..1.5 * top)
+        .map_err(|e| err(&e))?;
+    chart
+        .configure_mesh()
+        .disable_x_mesh()
+        .x_labels(0)
+        .y_desc(y_label)
+        .y_label_formatter(&|v| figure(tick(*v, top)))
+        .label_style(("sans-serif", 16))
+        .axis_desc_style(("sans-serif", 18))
+        .draw()
+        .map_err(|e| err(&e))?;
+    for (k, label) in part_labels.iter().enumerate() {
+        let colour = PALETTE[k % PALETTE.len()];
+        let rects = bars.iter().enumerate().map(|(i, b)| {
+            let below: f64 = b.parts.iter().take(k).sum();
+            let height = b.parts.get(k).copied().unwrap_or(0.0);
+            Rectangle::new(
+                [(i as f64 + 0.15, below), (i as f64 + 0.85, below + height)],
+                colour.filled(),
+            )
+        });
+        chart
+            .draw_series(rects)
+            .map_err(|e| err(&e))?
+            .label(label.to_string())
+            .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 16, y + 6)], colour.filled()));
+    }
+    let text = ("sans-serif", 16).into_font();
+    for (i, b) in bars.iter().enumerate() {
+        let total: f64 = b.parts.iter().sum();
+        let x = i as f64 + 0.15;
+        chart
+            .draw_series([
+                Text::new(b.label.clone(), (x, total + 0.16 * top), text.clone()),
+                Text::new(b.note.clone(), (x, total + 0.105 * top), text.clone()),
+                Text::new(
+                    format!("{} of the wear", figure(total)),
+                    (x, total + 0.05 * top),
+                    text.clone(),
+                ),
+            ])
+            .map_err(|e| err(&e))?;
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 16))
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()
+        .map_err(|e| err(&e))?;
+    root.present().map_err(|e| err(&e))
 }
 
 #[cfg(test)]

@@ -49,6 +49,22 @@ impl Bars {
         self.fast.set_length((revolutions.max(0.0) * 100.0) as u64);
     }
 
+    /// Fast-loop runs side by side: the bar counts the revolutions of all of them. `first`:
+    /// the first of a new set of runs. The ticker moves the bar from the run's thread.
+    pub fn side_by_side(&mut self, first: bool, revolutions: f64, period: f64) -> Ticker {
+        if first {
+            self.fast.reset();
+            self.fast.set_length(0);
+            self.fast.set_message("segments side by side".to_string());
+        }
+        self.fast.inc_length((revolutions.max(0.0) * 100.0) as u64);
+        Ticker {
+            bar: self.fast.clone(),
+            period,
+            done: 0,
+        }
+    }
+
     /// An epoch ended; `message` says where the wear stands.
     pub fn epoch_done(&self, message: String) {
         if let Some(s) = &self.slow {
@@ -87,5 +103,23 @@ impl Sink for Bars {
         self.fast.set_position((revolutions * 100.0) as u64);
         self.fast
             .set_message(format!("{revolutions:.1} shaft revolutions"));
+    }
+}
+
+/// Moves the fast-loop bar by one run's progress, from any thread.
+pub struct Ticker {
+    bar: ProgressBar,
+    period: f64,
+    /// Hundredths of a revolution counted so far.
+    done: u64,
+}
+
+impl Sink for Ticker {
+    fn record(&mut self, sample: &Sample) {
+        let now = (sample.time / self.period * 100.0) as u64;
+        if now > self.done {
+            self.bar.inc(now - self.done);
+            self.done = now;
+        }
     }
 }

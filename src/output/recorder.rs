@@ -6,7 +6,7 @@ use super::frames::{Frame, FrameMaker};
 use super::mcap::McapFile;
 use super::plots;
 use super::rerun::{EpochDone, RerunFile};
-use crate::cosim::{EpochRecord, Onset, Progress};
+use crate::cosim::{CosimSummary, Progress};
 use crate::dynamics::observe::{Sample, Sink, StepEvent};
 use crate::geometry::at_speed::RestSurfaces;
 use crate::model::Model;
@@ -28,10 +28,12 @@ pub enum RecordError {
 }
 
 /// The fast-loop run being recorded.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 pub struct RunInfo {
     /// Wear epoch (0 for a lone fast-loop run).
     pub epoch: u32,
+    /// The duty segment, when an epoch runs several (its plots get a folder of their own).
+    pub segment: Option<String>,
     /// End of its start-up transient, s, on the run's own clock (which starts at zero).
     pub transient_end: f64,
     /// Shaft period, s (the plots' window is a number of revolutions).
@@ -49,11 +51,7 @@ pub struct Recorder {
     plots: bool,
     /// `output.plot_window_revolutions`.
     plot_window_revolutions: f64,
-    /// Each pocket's largest force over the steps since the last recorded frame, N.
-    pocket_peaks: Vec<f64>,
-    /// Record every n-th sample (`output.record_every_nth_sample`); samples seen this run.
-    every: u64,
-    seen: u64,
+    thinning: Thinning,
     maker: FrameMaker,
     run: RunInfo,
     /// Simulated time recorded before the current run (`run_offset`) and in all, s.
@@ -63,7 +61,10 @@ pub struct Recorder {
     pending: Vec<Frame>,
     /// The current run's frames, for its plots.
     history: Vec<Frame>,
-    plotted_first: bool,
+    /// The epoch of the first run recorded: its runs' plots are drawn as they end.
+    first_epoch: Option<u32>,
+    /// The ended runs of the latest later epoch, plotted when the recording finishes.
+    last_epoch: Vec<PlotRun>,
     /// The first error met while recording samples (a [`Sink`] cannot return one); reported
     /// by the next call that can.
     failed: Option<RecordError>,
@@ -132,6 +133,7 @@ impl Recorder {
         };
         let run = RunInfo {
             epoch: 0,
+            segment: None,
             transient_end: 0.0,
             period: 0.0,
             land_clearance_radial: 0.0,
@@ -143,16 +145,15 @@ impl Recorder {
             rerun,
             plots: o.plots,
             plot_window_revolutions: o.plot_window_revolutions,
-            pocket_peaks: Vec::new(),
-            every: u64::from(o.record_every_nth_sample.max(1)),
-            seen: 0,
+            thinning: Thinning::new(o.record_every_nth_sample),
             maker: FrameMaker::new(0, time_offset, 0.0),
             run,
             run_offset: time_offset,
             time_offset,
             pending: Vec::new(),
             history: Vec::new(),
-            plotted_first: false,
+            first_epoch: None,
+            last_epoch: Vec::new(),
             failed: None,
             written,
         })
@@ -160,27 +161,63 @@ impl Recorder {
 
     /// A fast-loop run is about to start.
     pub fn begin_run(&mut self, run: RunInfo) {
-        self.run = run;
         self.run_offset = self.time_offset;
-        self.seen = 0;
+        self.thinning = self.thinning.fresh();
         self.maker = FrameMaker::new(run.epoch, self.time_offset, run.transient_end);
+        self.run = run;
         self.history.clear();
     }
 
-    /// The run ended after `simulated_time_s`: everything so far goes to disk. The first run's
-    /// plots are drawn now (`plots/`, or `plots/epoch-NNN/` in a wear run).
+    /// The run ended after `simulated_time_s`: everything so far goes to disk. The first
+    /// epoch's plots are drawn now (`plots/`, or `plots/epoch-NNN/[SEGMENT/]` in a wear run),
+    /// a later epoch's kept for the end.
     pub fn end_run(&mut self, simulated_time_s: f64) -> Result<(), RecordError> {
         self.check()?;
         self.send_pending()?;
         if let Some(m) = &mut self.mcap {
             m.flush()?;
         }
-        if !self.plotted_first {
-            self.plot_run()?;
-            self.plotted_first = true;
+        let ended = self.take_run();
+        let first = *self.first_epoch.get_or_insert(ended.run.epoch);
+        if ended.run.epoch == first {
+            self.plot_run(&ended)?;
+        } else {
+            if self.last_epoch.first().is_some_and(|r| r.run.epoch != ended.run.epoch) {
+                self.last_epoch.clear();
+            }
+            self.last_epoch.push(ended);
         }
         self.time_offset += simulated_time_s;
         Ok(())
+    }
+
+    /// The current run's frames and what its plots need, taken.
+    fn take_run(&mut self) -> PlotRun {
+        PlotRun {
+            run: self.run.clone(),
+            stats_from: self.run_offset + self.run.transient_end,
+            frames: std::mem::take(&mut self.history),
+        }
+    }
+
+    /// A sink for a fast-loop run on another thread: it keeps the samples this recorder would
+    /// record, with their pockets' peaks, until [`Recorder::replay`].
+    pub fn detached(&self, run: RunInfo) -> RunBuffer {
+        RunBuffer {
+            run,
+            thinning: self.thinning.fresh(),
+            kept: Vec::new(),
+        }
+    }
+
+    /// Record a detached run as if it had run here now, ended after `simulated_time_s`.
+    pub fn replay(&mut self, buffer: RunBuffer, simulated_time_s: f64) -> Result<(), RecordError> {
+        self.begin_run(buffer.run);
+        for (sample, peaks) in &buffer.kept {
+            let frame = self.maker.frame(sample, peaks);
+            self.record_frame(frame)?;
+        }
+        self.end_run(simulated_time_s)
     }
 
     /// An epoch of the outer loop is done (`progress` holds its record last): its record on
@@ -211,21 +248,22 @@ impl Recorder {
         Ok(())
     }
 
-    /// Close the files; with `records` (a wear run), draw the last epoch's fast-loop plots and
-    /// the plots against wear time (with the instability `onset` marked). Returns every file
-    /// and folder written.
-    pub fn finish(
-        mut self,
-        records: &[EpochRecord],
-        onset: Option<&Onset>,
-    ) -> Result<Vec<PathBuf>, RecordError> {
+    /// Close the files; with a wear run's `summary`, draw the last epoch's fast-loop plots and
+    /// the plots against wear time and duty cycles ([`plots::epoch_plots`]). Returns every
+    /// file and folder written.
+    pub fn finish(mut self, summary: Option<&CosimSummary<'_>>) -> Result<Vec<PathBuf>, RecordError> {
         self.check()?;
         self.send_pending()?;
-        if !records.is_empty() && self.plots {
-            if self.run.epoch > 0 && !self.history.is_empty() && self.plotted_first {
-                self.plot_run()?;
+        if let Some(summary) = summary.filter(|s| !s.epochs.is_empty() && self.plots) {
+            // The last epoch's runs, and a run that did not end (a failure).
+            let mut last = std::mem::take(&mut self.last_epoch);
+            if !self.history.is_empty() {
+                last.push(self.take_run());
             }
-            let files = plots::epoch_plots(&self.dir.join("plots").join("wear"), records, onset)?;
+            for run in &last {
+                self.plot_run(run)?;
+            }
+            let files = plots::epoch_plots(&self.dir.join("plots").join("wear"), summary)?;
             self.written.extend(files);
         }
         if let Some(m) = self.mcap.take() {
@@ -249,22 +287,26 @@ impl Recorder {
         Ok(())
     }
 
-    fn plot_run(&mut self) -> Result<(), RecordError> {
-        if !self.plots || self.history.is_empty() {
+    fn plot_run(&mut self, ended: &PlotRun) -> Result<(), RecordError> {
+        if !self.plots || ended.frames.is_empty() {
             return Ok(());
         }
-        let dir = match self.run.epoch {
+        let run = &ended.run;
+        let mut dir = match run.epoch {
             0 => self.dir.join("plots"),
             e => self.dir.join("plots").join(format!("epoch-{e:03}")),
         };
+        if let Some(segment) = &run.segment {
+            dir = dir.join(folder_name(segment));
+        }
         plots::fast_loop_plots(
             &dir,
-            &self.history,
-            self.run_offset + self.run.transient_end,
-            self.run.period,
+            &ended.frames,
+            ended.stats_from,
+            run.period,
             self.plot_window_revolutions,
-            self.run.land_clearance_radial,
-            self.run.load_angle_at_zero,
+            run.land_clearance_radial,
+            run.load_angle_at_zero,
         )?;
         self.written.push(dir);
         Ok(())
@@ -287,14 +329,102 @@ impl Recorder {
     }
 }
 
+/// An ended run's frames for its plots, with the time its statistics start from, s.
+struct PlotRun {
+    run: RunInfo,
+    stats_from: f64,
+    frames: Vec<Frame>,
+}
+
+/// A segment's name as a folder name: letters and digits kept (lower case), anything else a
+/// hyphen.
+fn folder_name(name: &str) -> String {
+    let slug: String = name
+        .chars()
+        .map(|c| if c.is_alphanumeric() { c.to_ascii_lowercase() } else { '-' })
+        .collect();
+    let slug = slug.trim_matches('-');
+    if slug.is_empty() { "segment".into() } else { slug.into() }
+}
+
+/// Which samples a recording keeps (every n-th, `output.record_every_nth_sample`), and each
+/// pocket's largest force over the steps since the last kept one, N.
+#[derive(Debug, Clone)]
+struct Thinning {
+    every: u64,
+    seen: u64,
+    pocket_peaks: Vec<f64>,
+}
+
+impl Thinning {
+    fn new(every: u32) -> Self {
+        Self {
+            every: u64::from(every.max(1)),
+            seen: 0,
+            pocket_peaks: Vec::new(),
+        }
+    }
+
+    /// The same thinning for a new run.
+    fn fresh(&self) -> Self {
+        Self {
+            every: self.every,
+            seen: 0,
+            pocket_peaks: Vec::new(),
+        }
+    }
+
+    /// The pockets' peaks since the last kept sample when this one is kept.
+    fn keep(&mut self) -> Option<Vec<f64>> {
+        self.seen += 1;
+        ((self.seen - 1) % self.every == 0).then(|| {
+            let peaks = self.pocket_peaks.clone();
+            self.pocket_peaks.iter_mut().for_each(|p| *p = 0.0);
+            peaks
+        })
+    }
+
+    fn step(&mut self, event: &StepEvent<'_>) {
+        self.pocket_peaks.resize(event.pockets.len(), 0.0);
+        for (peak, pocket) in self.pocket_peaks.iter_mut().zip(event.pockets) {
+            *peak = peak.max(pocket.load);
+        }
+    }
+}
+
+/// A fast-loop run recorded on another thread ([`Recorder::detached`]): the samples to be
+/// recorded and their pockets' peaks.
+pub struct RunBuffer {
+    run: RunInfo,
+    thinning: Thinning,
+    kept: Vec<(Sample, Vec<f64>)>,
+}
+
+impl Sink for RunBuffer {
+    fn record(&mut self, sample: &Sample) {
+        if let Some(peaks) = self.thinning.keep() {
+            self.kept.push((sample.clone(), peaks));
+        }
+    }
+
+    fn wants_steps(&self) -> bool {
+        true
+    }
+
+    fn accepted_step(&mut self, event: &StepEvent<'_>) {
+        self.thinning.step(event);
+    }
+}
+
 impl Sink for Recorder {
     fn record(&mut self, sample: &Sample) {
-        self.seen += 1;
-        if self.failed.is_some() || (self.seen - 1) % self.every != 0 {
+        if self.failed.is_some() {
             return;
         }
-        let frame = self.maker.frame(sample, &self.pocket_peaks);
-        self.pocket_peaks.iter_mut().for_each(|p| *p = 0.0);
+        let Some(peaks) = self.thinning.keep() else {
+            return;
+        };
+        let frame = self.maker.frame(sample, &peaks);
         if let Err(e) = self.record_frame(frame) {
             self.failed = Some(e);
         }
@@ -307,9 +437,6 @@ impl Sink for Recorder {
     }
 
     fn accepted_step(&mut self, event: &StepEvent<'_>) {
-        self.pocket_peaks.resize(event.pockets.len(), 0.0);
-        for (peak, pocket) in self.pocket_peaks.iter_mut().zip(event.pockets) {
-            *peak = peak.max(pocket.load);
-        }
+        self.thinning.step(event);
     }
 }

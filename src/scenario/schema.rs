@@ -582,14 +582,32 @@ impl Default for InstabilityCriteria {
     }
 }
 
+/// How the slow loop wears the cage through the duty cycle's segments.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SegmentEvaluation {
+    /// Segment after segment, each for its duration: an epoch runs the segment the clock is
+    /// in, and no slow step crosses a segment's end. For a few long segments.
+    InOrder,
+    /// The geometry changes over many cycles, not within one: every epoch runs each segment
+    /// once on the current geometry (in parallel) and removes their wear averaged over the
+    /// cycle, weighted by duration, with a slow step that may span many cycles. For a
+    /// repeated mission (flights).
+    CycleAveraged,
+}
+
 /// The slow loop: wear epochs over a duty cycle.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Cosim {
     /// Ordered segments; empty means one segment at `[operating]` for `default_duration_h`.
     pub duty_cycle: Vec<DutySegment>,
-    /// How many times the duty cycle is run.
+    /// How many times the duty cycle is run (with `segments = "cycle_averaged"`: the most
+    /// cycles the run may cover; it ends at the cage's life).
     pub repeat_duty_cycle: u32,
+    /// How the segments are worn through ([`crate::cosim`]): one after the other, or each
+    /// evaluated every epoch and their wear averaged over the cycle.
+    pub segments: SegmentEvaluation,
     /// Duration of the implied segment when `duty_cycle` is empty, h.
     pub default_duration_h: f64,
     /// No vertex may wear deeper in one epoch than this fraction of the current pocket
@@ -609,6 +627,7 @@ impl Default for Cosim {
         Self {
             duty_cycle: Vec::new(),
             repeat_duty_cycle: 1,
+            segments: SegmentEvaluation::InOrder,
             default_duration_h: 100.0,
             max_depth_fraction_of_clearance: 0.1,
             max_criterion_fraction_per_step: 0.025,
