@@ -286,14 +286,20 @@ fn life_converges_as_the_slow_step_is_halved() {
 }
 
 /// A two-segment flight (0.5 h at the study's take-off point, 1.5 h of cruise at 85 % speed
-/// with loads scaled by the speed squared), worn through cycle-averaged over many cycles
-/// ([`run_to_life`]): its life converges as the step is halved from 0.05 to 0.025, within 2 %
-/// (measured here: see the note of issue 16); the life in cycles is the hours over the 2 h
-/// cycle (1e-12), and the segments' shares of the worn volume add up to 1 (1e-12), each above
-/// 0 (both segments wear the cage).
+/// with loads scaled by the speed squared), worn through cycle-averaged ([`run_to_life`], with
+/// the scenario's 60-revolution epochs): its life converges as the step is halved from 0.05 to
+/// 0.025, within 2 % (measured here: 1.954 and 1.930 h, 1.2 %; with 16-revolution epochs the
+/// largest of the 12 pockets' clearances, read from 12 revolutions' wear, scattered the life
+/// over 1.88, 2.06 and 2.00 h at 0.05, 0.025 and 0.0125: noise, not step error). The life in
+/// cycles is the hours over the 2 h cycle (1e-12), and the segments' shares of the worn volume
+/// add up to 1 (1e-12), each above 0 (both segments wear the cage).
 #[test]
 fn a_cycles_life_converges_as_the_slow_step_is_halved() {
     let cycle = [
+        "--set",
+        "run.revolutions=60",
+        "--set",
+        "run.transient_revolutions=10",
         "--set",
         "cosim.segments=cycle_averaged",
         "--set",

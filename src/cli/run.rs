@@ -108,6 +108,9 @@ pub fn run(
             life_basis(c)
         );
     }
+    for note in &summary.notes {
+        say!("note: {note}");
+    }
     if summary.segments.len() > 1 {
         say!("share of the cage's worn volume (pockets / land) by segment:");
         for s in &summary.segments {

@@ -283,7 +283,13 @@ pub struct CosimSummary<'a> {
     pub segments: Vec<SegmentShare>,
     pub instability_onset: &'a Option<Onset>,
     pub finished: bool,
+    /// What the reader should know about how far to trust the figures.
+    pub notes: Vec<String>,
 }
+
+/// Below this many cycles of life, the cycle-averaged removal is flagged: one cycle then
+/// wears more than a tenth of the cage's life away.
+const FEW_CYCLES: f64 = 10.0;
 
 /// A segment's part in the cage's wear.
 #[derive(Debug, Clone, Serialize)]
@@ -325,14 +331,6 @@ pub fn cycle(model: &Model) -> Vec<Segment> {
 /// The duty cycle's duration, h.
 pub fn cycle_hours(model: &Model) -> f64 {
     cycle(model).iter().map(|s| s.duration_h).sum()
-}
-
-/// The duty cycle flattened: segments in order, repeated.
-pub fn duty_cycle(model: &Model) -> Vec<Segment> {
-    let base = cycle(model);
-    (0..model.cosim.repeat_duty_cycle)
-        .flat_map(|_| base.clone())
-        .collect()
 }
 
 impl Progress {
@@ -402,6 +400,26 @@ impl Progress {
                 .collect(),
             instability_onset: &self.instability_onset,
             finished: self.finished,
+            notes: self.notes(model),
+        }
+    }
+
+    /// The cycle-averaged removal's premise checked: the geometry must change little within
+    /// one cycle, so a life of only a few cycles is flagged.
+    fn notes(&self, model: &Model) -> Vec<String> {
+        match &self.life {
+            Some(l)
+                if model.cosim.segments == SegmentEvaluation::CycleAveraged
+                    && cycle(model).len() > 1
+                    && l.cycles < FEW_CYCLES =>
+            {
+                vec![format!(
+                    "the cage lives {:.2} duty cycles, so one cycle wears about {:.0} % of its life away: the cycle-averaged removal assumes the geometry changes little within a cycle, and the order of the segments within the last cycles matters; cosim.segments = \"in_order\" runs them in order",
+                    l.cycles,
+                    100.0 / l.cycles
+                )]
+            }
+            _ => Vec::new(),
         }
     }
 }
@@ -458,8 +476,9 @@ pub fn run(
     observer: &mut dyn Observer,
 ) -> Result<Progress, CosimError> {
     let cycle = cycle(model);
-    let in_order = duty_cycle(model);
     let cosim = &model.cosim;
+    // In order, `progress.segment` counts segments over the repeated cycle.
+    let in_order_count = cycle.len() * cosim.repeat_duty_cycle as usize;
     let averaged = cosim.segments == SegmentEvaluation::CycleAveraged;
     let cycle_h = cycle_hours(model);
     let total_h = cycle_h * f64::from(cosim.repeat_duty_cycle);
@@ -467,7 +486,7 @@ pub fn run(
         let cycles_done = if averaged {
             progress.hours >= total_h * (1.0 - 1e-9)
         } else {
-            progress.segment >= in_order.len()
+            progress.segment >= in_order_count
         };
         if cycles_done || progress.epoch >= cosim.max_epochs {
             life::finish_extrapolated(model, &mut progress);
@@ -488,7 +507,7 @@ pub fn run(
                 .collect::<Vec<_>>();
             (runs, (total_h - progress.hours) * HOUR)
         } else {
-            let segment = &in_order[progress.segment];
+            let segment = &cycle[progress.segment % cycle.len()];
             let run = runs::Run {
                 key: progress.segment,
                 cycle_index: progress.segment % cycle.len(),
@@ -513,7 +532,8 @@ pub fn run(
         let start_hours = progress.hours;
         remove(model, &mut progress, &fast, &rates, &depth_rates, dt, epoch)?;
         if !averaged
-            && progress.segment_hours >= in_order[progress.segment].duration_h * (1.0 - 1e-9)
+            && progress.segment_hours
+                >= cycle[progress.segment % cycle.len()].duration_h * (1.0 - 1e-9)
         {
             progress.segment += 1;
             progress.segment_hours = 0.0;

@@ -201,10 +201,12 @@ pub fn line_plot(
         .draw()
         .map_err(|e| err(&e))?;
     if let Some(b) = span.boundaries {
-        let grey = RGBColor(170, 170, 170);
+        let grey = RGBColor(110, 110, 110);
         let lines = b.xs.iter().filter(|x| x.is_finite() && **x >= x0 && **x <= x1);
         chart
-            .draw_series(lines.map(|&x| PathElement::new([(x, y0), (x, y1)], grey.stroke_width(1))))
+            .draw_series(lines.map(|&x| {
+                plotters::element::DashedPathElement::new([(x, y0), (x, y1)], 6, 4, grey.stroke_width(2))
+            }))
             .map_err(|e| err(&e))?
             .label(b.label.clone())
             .legend(move |(x, y)| PathElement::new([(x, y - 6), (x, y + 6)], grey.stroke_width(2)));
@@ -738,7 +740,6 @@ fn cycle_plots(dir: &Path, summary: &CosimSummary<'_>) -> Result<Vec<PathBuf>, P
             .epochs
             .iter()
             .map(|r| (r.start_hours / per_cycle, value(r)))
-            .chain(summary.life.iter().map(|l| (l.cycles, f64::NAN)))
             .collect(),
     };
     // Each cycle's segment starts, while they can be told apart (else the cycles' starts).
@@ -878,7 +879,7 @@ pub fn stacked_bars(
                 Text::new(b.label.clone(), (x, total + 0.16 * top), text.clone()),
                 Text::new(b.note.clone(), (x, total + 0.105 * top), text.clone()),
                 Text::new(
-                    format!("{} of the wear", figure(total)),
+                    format!("{total:.1} % of the wear"),
                     (x, total + 0.05 * top),
                     text.clone(),
                 ),

@@ -919,7 +919,7 @@ fn layout(model: &Model) -> (Layout, LegendPlace) {
         target: [0.0; 3],
         up: [0.0, 0.0, 1.0],
     };
-    let speeds = crate::cosim::duty_cycle(model)
+    let speeds = crate::cosim::cycle(model)
         .iter()
         .map(|s| s.operating.shaft_speed.abs())
         .chain([model.operating.shaft_speed.abs()])
