@@ -369,6 +369,7 @@ impl Builder<'_> {
             ("Cage wear rates", "/epochs/wear_rate"),
             ("Stability", "/epochs/stability"),
             ("Pocket collision forces", "/epochs/pocket_force"),
+            ("Epoch boundaries", "/epochs/epoch"),
         ] {
             tabs.push(self.plot(name, &[format!("{path}/**")], &[], whole, None)?);
         }
