@@ -31,8 +31,13 @@ pub fn summary_sections(command: SweepCommand) -> &'static [&'static str] {
             "epochs.first",
             "epochs.last",
             "life",
+            "criteria",
+            "segments",
+            "cycle_hours",
+            "segment_evaluation",
             "instability_onset",
             "finished",
+            "notes",
         ],
     }
 }
