@@ -482,6 +482,16 @@ pub fn run(
     let averaged = cosim.segments == SegmentEvaluation::CycleAveraged;
     let cycle_h = cycle_hours(model);
     let total_h = cycle_h * f64::from(cosim.repeat_duty_cycle);
+    // A checkpoint from before the segments' shares were kept counts them from here on.
+    if progress.segment_wear.len() != cycle.len() {
+        progress.segment_wear = cycle
+            .iter()
+            .map(|s| SegmentWear {
+                segment: s.name.clone(),
+                ..SegmentWear::default()
+            })
+            .collect();
+    }
     while !progress.finished {
         let cycles_done = if averaged {
             progress.hours >= total_h * (1.0 - 1e-9)
