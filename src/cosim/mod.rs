@@ -21,7 +21,7 @@
 //! extrapolated) is in the summary too, and the life in hours and in duty cycles.
 //! **Instability onset**: the first epoch whose cage verdict is unstable after a stable one,
 //! or whose mean pocket collision force exceeds `collision_force_growth_factor` times the
-//! first epoch's ([`crate::stability`] documents the verdict); cycle-averaged, each segment
+//! first epoch's ([`crate::stability`] documents the verdict), each segment of the cycle
 //! against its own earlier epochs.
 //! **Checkpoints**: after every epoch, `DIR/checkpoint.json` (the whole loop state, written to a
 //! temporary file and renamed, so a reader never sees half of it), the worn meshes of that
@@ -136,6 +136,9 @@ impl EpochRecord {
 #[derive(Debug, Clone, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct SegmentRunRecord {
     pub segment: String,
+    /// Its place in the cycle, from 0.
+    #[serde(default)]
+    pub cycle_index: usize,
     /// Its share of the cycle's time: the weight of its rates in the removal (1 in order).
     pub weight: f64,
     pub shaft_revolutions: f64,
@@ -911,6 +914,7 @@ fn epoch_record(
             .iter()
             .map(|f| SegmentRunRecord {
                 segment: f.name.clone(),
+                cycle_index: f.cycle_index,
                 weight: f.weight,
                 shaft_revolutions: f.report.shaft_revolutions,
                 simulated_time_s: f.report.simulated_time_s,
@@ -932,38 +936,27 @@ fn new_recording_id() -> String {
 }
 
 /// The first stable-to-unstable change, or the first epoch whose mean collision force has grown
-/// past the scenario's factor of the first epoch's; cycle-averaged, each segment's fast loop
-/// against that segment's earlier ones.
+/// past the scenario's factor of the first epoch's: each segment's fast loop against that
+/// segment's earlier ones (a cage at ground idle and at take-off are not compared).
 fn detect_onset(model: &Model, progress: &mut Progress, record: &EpochRecord) {
     if progress.instability_onset.is_some() {
         return;
     }
     let factor = model.cosim.instability.collision_force_growth_factor;
-    let streams: Vec<(Option<&str>, Vec<&StabilityRecord>, &StabilityRecord)> =
-        if model.cosim.segments == SegmentEvaluation::CycleAveraged {
-            record
-                .segments
-                .iter()
-                .enumerate()
-                .map(|(k, now)| {
-                    let earlier = progress
-                        .records
-                        .iter()
-                        .filter_map(|r| r.segments.get(k))
-                        .map(|s| &s.stability)
-                        .collect();
-                    (Some(now.segment.as_str()), earlier, &now.stability)
-                })
-                .collect()
+    let named = cycle(model).len() > 1;
+    let found = record.segments.iter().find_map(|now| {
+        let earlier: Vec<&StabilityRecord> = progress
+            .records
+            .iter()
+            .flat_map(|r| &r.segments)
+            .filter(|s| s.cycle_index == now.cycle_index)
+            .map(|s| &s.stability)
+            .collect();
+        let reason = onset_reason(factor, &earlier, &now.stability)?;
+        Some(if named {
+            format!("{}: {reason}", now.segment)
         } else {
-            let earlier = progress.records.iter().map(|r| &r.stability).collect();
-            vec![(None, earlier, &record.stability)]
-        };
-    let found = streams.into_iter().find_map(|(segment, earlier, now)| {
-        let reason = onset_reason(factor, &earlier, now)?;
-        Some(match segment {
-            Some(name) => format!("{name}: {reason}"),
-            None => reason,
+            reason
         })
     });
     if let Some(reason) = found {
