@@ -223,38 +223,45 @@ fn zero_wear_coefficient_leaves_the_geometry_unchanged() {
     std::fs::remove_dir_all(&out).ok();
 }
 
-/// The reference run to its life with 16-revolution epochs, recordings off, the hottest vertex
-/// allowed half the clearance a step (so that the criterion rule sets the step), the criterion
-/// fraction `fraction` and the overrides `extra`: its summary.
-fn run_to_life(tag: &str, fraction: &str, extra: &[&str]) -> serde_json::Value {
-    let out = std::env::temp_dir().join(format!(
-        "cagewear-cosim-step-{tag}-{fraction}-{}",
-        std::process::id()
-    ));
+/// A short reference run ([`args`]) with recordings off and the overrides `extra`, into a
+/// fresh temporary folder named by `tag`; the folder, for the caller to read and remove.
+fn run_unrecorded(tag: &str, extra: &[&str]) -> std::path::PathBuf {
+    let out = std::env::temp_dir().join(format!("cagewear-cosim-{tag}-{}", std::process::id()));
     std::fs::remove_dir_all(&out).ok();
-    let set = format!("cosim.max_criterion_fraction_per_step={fraction}");
     let mut all = vec![
-        "--set",
-        "cosim.max_epochs=300",
         "--set",
         "output.mcap=false",
         "--set",
         "output.rerun=false",
         "--set",
         "output.plots=false",
+    ];
+    all.extend_from_slice(extra);
+    let status = Command::new(env!("CARGO_BIN_EXE_cagewear"))
+        .args(args(&out, &all))
+        .stdout(Stdio::null())
+        .status()
+        .unwrap();
+    assert!(status.success(), "{tag}");
+    out
+}
+
+/// The reference run to its life with 16-revolution epochs, recordings off, the hottest vertex
+/// allowed half the clearance a step (so that the criterion rule sets the step), the criterion
+/// fraction `fraction` and the overrides `extra`: its summary.
+fn run_to_life(tag: &str, fraction: &str, extra: &[&str]) -> serde_json::Value {
+    let set = format!("cosim.max_criterion_fraction_per_step={fraction}");
+    // The overrides apply in order: this max_epochs replaces SHORT's 3.
+    let mut all = vec![
+        "--set",
+        "cosim.max_epochs=300",
         "--set",
         "cosim.max_depth_fraction_of_clearance=0.5",
         "--set",
         &set,
     ];
     all.extend_from_slice(extra);
-    // The overrides apply in order: this max_epochs replaces SHORT's 3.
-    let status = Command::new(env!("CARGO_BIN_EXE_cagewear"))
-        .args(args(&out, &all))
-        .stdout(Stdio::null())
-        .status()
-        .unwrap();
-    assert!(status.success(), "{tag} {fraction}");
+    let out = run_unrecorded(&format!("step-{tag}-{fraction}"), &all);
     let s = summary(&out);
     std::fs::remove_dir_all(&out).ok();
     assert_eq!(
@@ -340,26 +347,7 @@ fn a_cycles_life_converges_as_the_slow_step_is_halved() {
 #[test]
 fn a_one_segment_cycle_averaged_is_the_segment_run_in_order() {
     let run = |tag: &str, extra: &[&str]| {
-        let out = std::env::temp_dir().join(format!(
-            "cagewear-cosim-one-segment-{tag}-{}",
-            std::process::id()
-        ));
-        std::fs::remove_dir_all(&out).ok();
-        let mut all = vec![
-            "--set",
-            "output.mcap=false",
-            "--set",
-            "output.rerun=false",
-            "--set",
-            "output.plots=false",
-        ];
-        all.extend_from_slice(extra);
-        let status = Command::new(env!("CARGO_BIN_EXE_cagewear"))
-            .args(args(&out, &all))
-            .stdout(Stdio::null())
-            .status()
-            .unwrap();
-        assert!(status.success(), "{tag}");
+        let out = run_unrecorded(&format!("one-segment-{tag}"), extra);
         let e = epochs(&out);
         std::fs::remove_dir_all(&out).ok();
         e

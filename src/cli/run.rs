@@ -99,7 +99,11 @@ pub fn run(
         ),
         None => say!("cage life: no life criterion reached or extrapolable"),
     }
-    for c in done.criteria.iter().filter(|c| Some(*c) != done.life.as_ref()) {
+    for c in done
+        .criteria
+        .iter()
+        .filter(|c| Some(*c) != done.life.as_ref())
+    {
         say!(
             "  {}: {:.4} h, {} cycles{}",
             c.criterion,
@@ -193,7 +197,8 @@ impl cagewear::cosim::Observer for RunObserver<'_> {
         revolutions: f64,
     ) -> &mut dyn cagewear::dynamics::observe::Sink {
         let period = cagewear::observed::shaft_period(setup);
-        self.recorder.begin_run(run_info(self.model, epoch, None, setup));
+        self.recorder
+            .begin_run(run_info(self.model, epoch, None, setup));
         self.bars.begin_run(
             cagewear::observed::longest_run(self.model, revolutions),
             period,
@@ -235,9 +240,9 @@ impl cagewear::cosim::Observer for RunObserver<'_> {
         simulated_time_s: f64,
     ) -> Result<(), String> {
         let any: Box<dyn std::any::Any> = sink;
-        let detached = any
-            .downcast::<Detached>()
-            .map_err(|_| "a fast loop's recording came back in a form this run did not make".to_string())?;
+        let detached = any.downcast::<Detached>().map_err(|_| {
+            "a fast loop's recording came back in a form this run did not make".to_string()
+        })?;
         self.recorder
             .replay(detached.buffer, simulated_time_s)
             .map_err(|e| e.to_string())

@@ -216,7 +216,9 @@ fn extrapolate_rest(model: &Model, progress: &mut Progress) {
         if progress.criteria.iter().any(|c| c.criterion == name) {
             continue;
         }
-        let Some(trend) = trend(&points) else { continue };
+        let Some(trend) = trend(&points) else {
+            continue;
+        };
         let Some((hours, low, high)) = crossing(&trend, limit) else {
             continue;
         };

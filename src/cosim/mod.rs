@@ -340,17 +340,14 @@ impl Progress {
     /// The start: the cage as made, nothing worn.
     pub fn start(model: &Model) -> Result<Self, CosimError> {
         let surfaces = CageSurfaces::as_made(model)?;
+        let nothing = DepthRates::zero(&surfaces);
         Ok(Self {
             epoch: 0,
             hours: 0.0,
             segment: 0,
             segment_hours: 0.0,
-            pocket_depths: surfaces
-                .pockets
-                .iter()
-                .map(|m| vec![0.0; m.vertices.len()])
-                .collect(),
-            land_depths: vec![0.0; surfaces.guide.vertices.len()],
+            pocket_depths: nothing.pockets,
+            land_depths: nothing.land,
             surfaces,
             cage_worn_volume_m3: 0.0,
             balls_worn_volume_m3: 0.0,
@@ -527,7 +524,10 @@ pub fn run(
                 segment,
                 weight: 1.0,
             };
-            (vec![run], (segment.duration_h - progress.segment_hours) * HOUR)
+            (
+                vec![run],
+                (segment.duration_h - progress.segment_hours) * HOUR,
+            )
         };
         let wall = std::time::Instant::now();
         let clearances = Clearances::measure(model, &progress.surfaces);
@@ -581,7 +581,9 @@ fn weighted_rates(fast: &[FastLoop]) -> WearRates {
     for f in fast {
         let add = |into: &mut Vec<f64>, from: &[f64]| {
             into.resize(from.len(), 0.0);
-            into.iter_mut().zip(from).for_each(|(a, b)| *a += f.weight * b);
+            into.iter_mut()
+                .zip(from)
+                .for_each(|(a, b)| *a += f.weight * b);
         };
         add(&mut sum.balls, &f.rates.balls);
         add(&mut sum.cage_pockets, &f.rates.cage_pockets);
@@ -666,19 +668,26 @@ impl DepthRates {
         }
     }
 
-    fn weighted(surfaces: &RestSurfaces, fast: &[FastLoop]) -> Self {
-        let mut sum = Self {
+    /// Zero at every vertex of `surfaces` (also the loop's depths before any wear).
+    fn zero(surfaces: &RestSurfaces) -> Self {
+        Self {
             pockets: surfaces
                 .pockets
                 .iter()
                 .map(|m| vec![0.0; m.vertices.len()])
                 .collect(),
             land: vec![0.0; surfaces.guide.vertices.len()],
-        };
+        }
+    }
+
+    fn weighted(surfaces: &RestSurfaces, fast: &[FastLoop]) -> Self {
+        let mut sum = Self::zero(surfaces);
         for f in fast {
             let one = Self::new(surfaces, f.maps.map());
             let add = |into: &mut [f64], from: &[f64]| {
-                into.iter_mut().zip(from).for_each(|(a, b)| *a += f.weight * b);
+                into.iter_mut()
+                    .zip(from)
+                    .for_each(|(a, b)| *a += f.weight * b);
             };
             for (into, from) in sum.pockets.iter_mut().zip(&one.pockets) {
                 add(into, from);
@@ -970,7 +979,11 @@ fn detect_onset(model: &Model, progress: &mut Progress, record: &EpochRecord) {
 }
 
 /// Why `now` is the onset after the `earlier` epochs' verdicts (none for the first epoch).
-fn onset_reason(factor: f64, earlier: &[&StabilityRecord], now: &StabilityRecord) -> Option<String> {
+fn onset_reason(
+    factor: f64,
+    earlier: &[&StabilityRecord],
+    now: &StabilityRecord,
+) -> Option<String> {
     let first = earlier.first()?;
     let was_stable = earlier.iter().any(|r| r.stable);
     if was_stable && !now.stable {

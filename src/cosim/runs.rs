@@ -97,7 +97,9 @@ pub(super) fn fast_loops(
     for (outcome, sink) in done {
         match outcome {
             Ok(f) => {
-                observer.replay(sink, f.report.simulated_time_s).map_err(io)?;
+                observer
+                    .replay(sink, f.report.simulated_time_s)
+                    .map_err(io)?;
                 fast.push(f);
             }
             Err(e) => {
@@ -164,13 +166,11 @@ fn fast_loop(
     sink: &mut dyn Sink,
 ) -> Result<FastLoop, CosimError> {
     let observed = run_observed(model, setup, start, model.run.revolutions, sink);
-    let (report, end) = observed
-        .outcome
-        .map_err(|source| CosimError::Dynamics {
-            epoch,
-            segment: run.segment.name.clone(),
-            source,
-        })?;
+    let (report, end) = observed.outcome.map_err(|source| CosimError::Dynamics {
+        epoch,
+        segment: run.segment.name.clone(),
+        source,
+    })?;
     Ok(FastLoop {
         key: run.key,
         cycle_index: run.cycle_index,

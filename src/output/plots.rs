@@ -202,10 +202,17 @@ pub fn line_plot(
         .map_err(|e| err(&e))?;
     if let Some(b) = span.boundaries {
         let grey = RGBColor(110, 110, 110);
-        let lines = b.xs.iter().filter(|x| x.is_finite() && **x >= x0 && **x <= x1);
+        let lines =
+            b.xs.iter()
+                .filter(|x| x.is_finite() && **x >= x0 && **x <= x1);
         chart
             .draw_series(lines.map(|&x| {
-                plotters::element::DashedPathElement::new([(x, y0), (x, y1)], 6, 4, grey.stroke_width(2))
+                plotters::element::DashedPathElement::new(
+                    [(x, y0), (x, y1)],
+                    6,
+                    4,
+                    grey.stroke_width(2),
+                )
             }))
             .map_err(|e| err(&e))?
             .label(b.label.clone())
@@ -238,6 +245,26 @@ pub fn line_plot(
             .label(m.label.clone())
             .legend(|(x, y)| PathElement::new([(x, y - 6), (x, y + 6)], BLACK.stroke_width(3)));
     }
+    legend_and_present(chart, &root, path)
+}
+
+/// A chart of `f64` against `f64` on a bitmap.
+type Chart<'a, 'b> = ChartContext<
+    'a,
+    BitMapBackend<'b>,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+/// The chart's legend in the upper right on a white veil, and the picture written to `path`.
+fn legend_and_present<'a>(
+    mut chart: Chart<'a, 'a>,
+    root: &DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>,
+    path: &Path,
+) -> Result<(), PlotError> {
+    let err = |e: &dyn std::fmt::Display| PlotError {
+        path: path.display().to_string(),
+        reason: e.to_string(),
+    };
     chart
         .configure_series_labels()
         .background_style(WHITE.mix(0.85))
@@ -886,15 +913,7 @@ pub fn stacked_bars(
             ])
             .map_err(|e| err(&e))?;
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 16))
-        .position(SeriesLabelPosition::UpperRight)
-        .draw()
-        .map_err(|e| err(&e))?;
-    root.present().map_err(|e| err(&e))
+    legend_and_present(chart, &root, path)
 }
 
 #[cfg(test)]

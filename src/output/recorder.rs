@@ -182,7 +182,11 @@ impl Recorder {
         if ended.run.epoch == first {
             self.plot_run(&ended)?;
         } else {
-            if self.last_epoch.first().is_some_and(|r| r.run.epoch != ended.run.epoch) {
+            if self
+                .last_epoch
+                .first()
+                .is_some_and(|r| r.run.epoch != ended.run.epoch)
+            {
                 self.last_epoch.clear();
             }
             self.last_epoch.push(ended);
@@ -251,7 +255,10 @@ impl Recorder {
     /// Close the files; with a wear run's `summary`, draw the last epoch's fast-loop plots and
     /// the plots against wear time and duty cycles ([`plots::epoch_plots`]). Returns every
     /// file and folder written.
-    pub fn finish(mut self, summary: Option<&CosimSummary<'_>>) -> Result<Vec<PathBuf>, RecordError> {
+    pub fn finish(
+        mut self,
+        summary: Option<&CosimSummary<'_>>,
+    ) -> Result<Vec<PathBuf>, RecordError> {
         self.check()?;
         self.send_pending()?;
         if let Some(summary) = summary.filter(|s| !s.epochs.is_empty() && self.plots) {
@@ -341,10 +348,20 @@ struct PlotRun {
 fn folder_name(name: &str) -> String {
     let slug: String = name
         .chars()
-        .map(|c| if c.is_alphanumeric() { c.to_ascii_lowercase() } else { '-' })
+        .map(|c| {
+            if c.is_alphanumeric() {
+                c.to_ascii_lowercase()
+            } else {
+                '-'
+            }
+        })
         .collect();
     let slug = slug.trim_matches('-');
-    if slug.is_empty() { "segment".into() } else { slug.into() }
+    if slug.is_empty() {
+        "segment".into()
+    } else {
+        slug.into()
+    }
 }
 
 /// Which samples a recording keeps (every n-th, `output.record_every_nth_sample`), and each

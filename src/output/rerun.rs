@@ -673,7 +673,10 @@ impl RerunFile {
         }
         // The epoch's number at its start and its end: on `sim_time` a staircase whose steps
         // are the epochs' boundaries.
-        self.log("/epochs/epoch/number", &rerun::Scalars::single(f64::from(r.epoch)))?;
+        self.log(
+            "/epochs/epoch/number",
+            &rerun::Scalars::single(f64::from(r.epoch)),
+        )?;
         for (plot, series, value) in epoch_scalars(r).into_iter().filter(|s| !at_end(s.0)) {
             self.log(
                 &format!("/epochs/{plot}/{series}"),
@@ -682,7 +685,10 @@ impl RerunFile {
         }
         // What its slow step left.
         at(e.sim_end, r.end_hours);
-        self.log("/epochs/epoch/number", &rerun::Scalars::single(f64::from(r.epoch)))?;
+        self.log(
+            "/epochs/epoch/number",
+            &rerun::Scalars::single(f64::from(r.epoch)),
+        )?;
         for (plot, series, value) in epoch_scalars(r).into_iter().filter(|s| at_end(s.0)) {
             self.log(
                 &format!("/epochs/{plot}/{series}"),
@@ -777,7 +783,11 @@ impl RerunFile {
 
 /// The per-epoch series: `(plot, series, name)`.
 const EPOCH_SERIES: [(&str, &str, &str); 12] = [
-    ("epoch", "number", "epoch (its steps: the epochs' boundaries)"),
+    (
+        "epoch",
+        "number",
+        "epoch (its steps: the epochs' boundaries)",
+    ),
     ("clearance", "pocket_largest", "pocket, largest, mm"),
     ("clearance", "pocket_mean", "pocket, mean, mm"),
     ("clearance", "land", "guide land, mm"),
