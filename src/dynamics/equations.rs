@@ -23,7 +23,11 @@
 //! by raw offsets. The last evaluation's contact outputs stay in [`Equations::contacts`] for the
 //! sinks.
 
-use super::state::{Ball, Cage, Layout, State, Wear, put_body, put_ring};
+use super::integrator::{Jacobian, JacobianStructure};
+use super::state::Ball;
+use super::state::{
+    self, BallCoordinates, Cage, InnerRing, Layout, State, Wear, put_body, put_ring,
+};
 use crate::contact::wear_law::{Law, Wearing};
 use crate::contact::winkler;
 use crate::geometry::at_speed::CageSurfaces;
@@ -299,7 +303,11 @@ impl Params {
 
     /// The inner ring's motion from its state at time `t`.
     pub fn inner_race_motion(&self, state: &State) -> RaceMotion {
-        let r = &state.inner_ring;
+        self.inner_ring_motion(&state.inner_ring)
+    }
+
+    /// The inner ring's motion from its own state.
+    fn inner_ring_motion(&self, r: &InnerRing) -> RaceMotion {
         let tilt = Rotation3::from_scaled_axis(Vector3::new(0.0, r.tilt[0], r.tilt[1]));
         let axis = tilt * Vector3::x();
         RaceMotion {
@@ -425,11 +433,24 @@ pub struct Equations<'a> {
     pocket_memory: Vec<WallMemory>,
     /// The worn-volume rates of the last evaluation, m^3/s.
     wear_rates: Wear,
+    /// How the flat vector holds the balls' centres.
+    coordinates: BallCoordinates,
 }
 
 impl<'a> Equations<'a> {
+    /// The system with the balls in Cartesian coordinates.
     pub fn new(params: &'a Params, template: &State) -> Self {
+        Self::in_coordinates(params, template, BallCoordinates::Cartesian)
+    }
+
+    /// The system with the balls' centres in `coordinates` in the flat vector.
+    pub fn in_coordinates(
+        params: &'a Params,
+        template: &State,
+        coordinates: BallCoordinates,
+    ) -> Self {
         Self {
+            coordinates,
             params,
             scratch: template.clone(),
             contacts: vec![BallContacts::default(); params.ball_count],
@@ -455,7 +476,7 @@ impl super::integrator::OdeSystem for Equations<'_> {
     /// The stages in order; each reads only what the ones before it wrote.
     fn derivative(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), RhsError> {
         let p = self.params;
-        self.scratch.unpack(t, y);
+        self.scratch.unpack_in(self.coordinates, t, y);
         let state = &self.scratch;
         let layout = Layout::new(p.ball_count);
 
@@ -472,7 +493,11 @@ impl super::integrator::OdeSystem for Equations<'_> {
         wear_rates(p, &self.contacts, &self.land, &mut self.wear_rates);
 
         for (j, (ball, contacts)) in state.balls.iter().zip(&self.contacts).enumerate() {
-            ball_acceleration(p, ball, contacts, &mut dy[layout.ball(j)]);
+            let chunk = layout.ball(j);
+            ball_acceleration(p, ball, contacts, &mut dy[chunk.clone()]);
+            if self.coordinates == BallCoordinates::Cylindrical {
+                to_cylindrical_rates(&y[chunk.clone()], &mut dy[chunk]);
+            }
         }
         ring_acceleration(
             p,
@@ -493,6 +518,281 @@ impl super::integrator::OdeSystem for Equations<'_> {
         self.wear_rates.pack(&mut dy[layout.wear()]);
         Ok(())
     }
+
+    /// Each ball's own block (its centre, velocity and angular velocity,
+    /// [`BALL_STIFF_COMPONENTS`]: the stiffness of its race contacts), bordered by the inner
+    /// ring's translation (and tilt when free), which every ball's inner contact couples to.
+    fn jacobian_structure(&self) -> JacobianStructure {
+        let layout = Layout::new(self.params.ball_count);
+        let ring = layout.ring().start;
+        JacobianStructure {
+            blocks: (0..self.params.ball_count)
+                .map(|j| {
+                    let start = layout.ball(j).start;
+                    BALL_STIFF_COMPONENTS.iter().map(|c| start + c).collect()
+                })
+                .collect(),
+            border: (0..ring_border_len(self.params))
+                .map(|c| ring + c)
+                .collect(),
+        }
+    }
+
+    /// The race contacts' part of `df/dy` by forward differences ([`ball_race_jacobian`],
+    /// [`ring_columns`]); the pocket and land contacts, far softer, stay explicit.
+    fn jacobian(&mut self, t: f64, y: &[f64], w: &mut Jacobian) -> Result<(), RhsError> {
+        let p = self.params;
+        self.scratch.unpack_in(self.coordinates, t, y);
+        let motions = kinematics(p, &self.scratch);
+        let layout = Layout::new(p.ball_count);
+        let stiff: Vec<[f64; 9]> = (0..p.ball_count)
+            .map(|j| {
+                let chunk = &y[layout.ball(j)];
+                std::array::from_fn(|c| chunk[BALL_STIFF_COMPONENTS[c]])
+            })
+            .collect();
+        for (j, g) in stiff.iter().enumerate() {
+            ball_race_jacobian(p, self.coordinates, g, &motions, j, w);
+        }
+        ring_columns(p, self.coordinates, &self.scratch, &stiff, &motions, w);
+        Ok(())
+    }
+}
+
+/// A ball's components in its chunk whose Jacobian block the linearly implicit integrator
+/// uses: centre, velocity, angular velocity (its orientation does not enter any force).
+const BALL_STIFF_COMPONENTS: [usize; 9] = [0, 1, 2, 3, 4, 5, 10, 11, 12];
+
+/// The ring's components in the border: position and velocity, and tilt and tilt rate when
+/// the tilt is free (its first `ring_border_len` numbers, in `ring::` order).
+fn ring_border_len(p: &Params) -> usize {
+    if p.tilt_free { 10 } else { 6 }
+}
+
+/// Forward-difference steps: 0.1 nm (of a centre, or its azimuth times the radius), 10 um/s
+/// (of a velocity, or an angular velocity times the ball's radius or the orbit's), 1e-8 rad
+/// of tilt; far below the contacts' scales (a micrometre approach, the traction's 0.1 m/s
+/// slip), far above round-off.
+const POSITION_STEP: f64 = 1e-10;
+const VELOCITY_STEP: f64 = 1e-5;
+const TILT_STEP: f64 = 1e-8;
+
+/// The difference step of each of a ball's stiff components `g` in `coordinates`.
+fn stiff_steps(p: &Params, coordinates: BallCoordinates, g: &[f64; 9]) -> [f64; 9] {
+    let spin = VELOCITY_STEP / (0.5 * p.contact.ball_diameter);
+    let (v, w) = (VELOCITY_STEP, POSITION_STEP);
+    match coordinates {
+        BallCoordinates::Cartesian => [w, w, w, v, v, v, spin, spin, spin],
+        BallCoordinates::Cylindrical => [w, w, w / g[1], v, v, v / g[1], spin, spin, spin],
+    }
+}
+
+/// A ball's motion from its stiff components `g` in `coordinates`.
+fn stiff_motion(coordinates: BallCoordinates, g: &[f64; 9]) -> BallMotion {
+    let (position, velocity) = match coordinates {
+        BallCoordinates::Cartesian => (
+            Vector3::new(g[0], g[1], g[2]),
+            Vector3::new(g[3], g[4], g[5]),
+        ),
+        BallCoordinates::Cylindrical => {
+            state::from_cylindrical([g[0], g[1], g[2]], [g[3], g[4], g[5]])
+        }
+    };
+    BallMotion {
+        position,
+        velocity,
+        angular_velocity: Vector3::new(g[6], g[7], g[8]),
+    }
+}
+
+/// `dg/dt` of a ball's stiff components under `force` and `moment` on it.
+fn stiff_rates(
+    p: &Params,
+    coordinates: BallCoordinates,
+    g: &[f64; 9],
+    force: &Vector3<f64>,
+    moment: &Vector3<f64>,
+) -> [f64; 9] {
+    let a = force / p.ball_mass;
+    let acc = match coordinates {
+        BallCoordinates::Cartesian => [a.x, a.y, a.z],
+        BallCoordinates::Cylindrical => {
+            state::cylindrical_acceleration([g[0], g[1], g[2]], [g[3], g[4], g[5]], &a)
+        }
+    };
+    let w = moment / p.ball_inertia;
+    [g[3], g[4], g[5], acc[0], acc[1], acc[2], w.x, w.y, w.z]
+}
+
+/// The ball's race contacts at `motion`: on it from the inner race and the outer.
+fn race_contacts_of(
+    p: &Params,
+    motion: &BallMotion,
+    inner: &RaceMotion,
+    outer: &RaceMotion,
+) -> (ContactOutput, ContactOutput) {
+    (
+        ball_race::contact(motion, inner, &p.inner_groove, &p.contact).unwrap_or_default(),
+        ball_race::contact(motion, outer, &p.outer_groove, &p.contact).unwrap_or_default(),
+    )
+}
+
+/// What a ball's inner contact does to the ring's accelerations, in the border's rows:
+/// `(0, F / m, [0, 0, M_y / I_d, M_z / I_d])` (the tilt rows when the tilt is free).
+fn ring_rates(p: &Params, c: &ContactOutput, ball: &Vector3<f64>, ring: &RaceMotion) -> [f64; 10] {
+    let (f, m) = c.reaction_on_race(ball, &ring.centre);
+    let mut rates = [0.0; 10];
+    for r in 0..3 {
+        rates[3 + r] = f[r] / p.ring_mass;
+    }
+    if p.tilt_free {
+        rates[8] = m.y / p.ring_diametral_inertia;
+        rates[9] = m.z / p.ring_diametral_inertia;
+    }
+    rates
+}
+
+/// Ball `j`'s block `B_j` (9 x 9, over its stiff components `g`) and the ring's rows over
+/// its columns `D_j`: the rates of `g` under the race contacts ([`stiff_rates`], the
+/// kinematic rows and the polar terms included) and the inner contact's reaction on the
+/// ring, by forward differences in each of the nine components.
+fn ball_race_jacobian(
+    p: &Params,
+    coordinates: BallCoordinates,
+    g: &[f64; 9],
+    motions: &Motions,
+    j: usize,
+    w: &mut Jacobian,
+) {
+    let m = BALL_STIFF_COMPONENTS.len();
+    let rb = ring_border_len(p);
+    let (inner, outer) = (&motions.inner, &motions.outer);
+    let rates_and_ring = |g: &[f64; 9]| {
+        let motion = stiff_motion(coordinates, g);
+        let (ci, co) = race_contacts_of(p, &motion, inner, outer);
+        let force = ci.force_on_ball + co.force_on_ball;
+        let moment = ci.moment_on_ball + co.moment_on_ball;
+        (
+            stiff_rates(p, coordinates, g, &force, &moment),
+            ring_rates(p, &ci, &motion.position, inner),
+        )
+    };
+    let (rates0, ring0) = rates_and_ring(g);
+    let steps = stiff_steps(p, coordinates, g);
+    let mut ring_rows = [[0.0; 9]; 10];
+    let block = w.block(j);
+    for c in 0..m {
+        let mut moved = *g;
+        moved[c] += steps[c];
+        let (rates, ring) = rates_and_ring(&moved);
+        for r in 0..m {
+            block[r * m + c] = (rates[r] - rates0[r]) / steps[c];
+        }
+        for (row, (a, b)) in ring_rows.iter_mut().zip(ring.iter().zip(ring0)) {
+            row[c] = (a - b) / steps[c];
+        }
+    }
+    let d = w.border_block(j);
+    for (row, values) in ring_rows.iter().take(rb).enumerate() {
+        d[row * m..(row + 1) * m].copy_from_slice(values);
+    }
+}
+
+/// The ring's columns: every ball's rows over them `C_j` and the ring's own `R`, by forward
+/// differences of the inner contacts in each of the ring's border components, plus the exact
+/// `d(position)/dt = velocity`, `d(tilt)/dt = tilt rate` and the gyroscopic terms
+/// `-/+ I_p Omega / I_d` of the tilt rates.
+fn ring_columns(
+    p: &Params,
+    coordinates: BallCoordinates,
+    state: &State,
+    stiff: &[[f64; 9]],
+    motions: &Motions,
+    w: &mut Jacobian,
+) {
+    let rb = ring_border_len(p);
+    let m = BALL_STIFF_COMPONENTS.len();
+    let base: Vec<(BallMotion, ContactOutput, ContactOutput)> = state
+        .balls
+        .iter()
+        .map(|b| {
+            let motion = ball_motion(b);
+            let (ci, co) = race_contacts_of(p, &motion, &motions.inner, &motions.outer);
+            (motion, ci, co)
+        })
+        .collect();
+    let mut r_matrix = [[0.0; 10]; 10];
+    for k in 0..rb {
+        let mut ring = state.inner_ring.clone();
+        let step = match k {
+            0..3 => {
+                ring.position[k] += POSITION_STEP;
+                POSITION_STEP
+            }
+            3..6 => {
+                ring.velocity[k - 3] += VELOCITY_STEP;
+                VELOCITY_STEP
+            }
+            6..8 => {
+                ring.tilt[k - 6] += TILT_STEP;
+                TILT_STEP
+            }
+            _ => {
+                ring.tilt_rate[k - 8] += TILT_STEP;
+                TILT_STEP
+            }
+        };
+        let inner = p.inner_ring_motion(&ring);
+        for (j, ((motion, ci0, co), g)) in base.iter().zip(stiff).enumerate() {
+            let ci =
+                ball_race::contact(motion, &inner, &p.inner_groove, &p.contact).unwrap_or_default();
+            let rates = |c: &ContactOutput| {
+                let force = c.force_on_ball + co.force_on_ball;
+                let moment = c.moment_on_ball + co.moment_on_ball;
+                stiff_rates(p, coordinates, g, &force, &moment)
+            };
+            let (now, before) = (rates(&ci), rates(ci0));
+            let c = w.block_border(j);
+            for r in 0..m {
+                c[r * rb + k] = (now[r] - before[r]) / step;
+            }
+            let (now, before) = (
+                ring_rates(p, &ci, &motion.position, &inner),
+                ring_rates(p, ci0, &motion.position, &motions.inner),
+            );
+            for (row, (a, b)) in r_matrix.iter_mut().zip(now.iter().zip(before)) {
+                row[k] += (a - b) / step;
+            }
+        }
+    }
+    for r in 0..3 {
+        r_matrix[r][3 + r] = 1.0;
+    }
+    if p.tilt_free {
+        let spin = p.operating.shaft_speed * p.ring_polar_inertia / p.ring_diametral_inertia;
+        r_matrix[6][8] = 1.0;
+        r_matrix[7][9] = 1.0;
+        r_matrix[8][9] -= spin;
+        r_matrix[9][8] += spin;
+    }
+    let r_out = w.border();
+    for (row, values) in r_matrix.iter().take(rb).enumerate() {
+        r_out[row * rb..(row + 1) * rb].copy_from_slice(&values[..rb]);
+    }
+}
+
+/// A ball's chunk of the derivative from Cartesian rates to those of the cylindrical
+/// coordinates its state `y` is in: the centre's rates are `y`'s velocities, the velocities'
+/// the polar accelerations of the Cartesian acceleration ([`state::cylindrical_acceleration`]).
+fn to_cylindrical_rates(y: &[f64], d: &mut [f64]) {
+    use super::state::body::{POSITION, VELOCITY};
+    let a = Vector3::new(d[VELOCITY][0], d[VELOCITY][1], d[VELOCITY][2]);
+    let (p, v): ([f64; 3], [f64; 3]) = (
+        y[POSITION].try_into().unwrap(),
+        y[VELOCITY].try_into().unwrap(),
+    );
+    d[POSITION].copy_from_slice(&v);
+    d[VELOCITY].copy_from_slice(&state::cylindrical_acceleration(p, v, &a));
 }
 
 /// The motions of the rings and the cage at one instant (stage 1's output).

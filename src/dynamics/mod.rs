@@ -20,7 +20,7 @@ use integrator::{Integrator, IntegratorError, OdeSystem};
 use observe::{BallSample, Sample, Sink, StepEvent};
 use serde::Serialize;
 pub use state::State;
-use state::{BALL_LEN, Kind, Layout};
+use state::{BALL_LEN, BallCoordinates, Kind, Layout};
 
 #[derive(Debug, thiserror::Error)]
 pub enum DynamicsError {
@@ -75,6 +75,7 @@ impl RunReport {
                 steps: a.steps + b.steps,
                 rejected_steps: a.rejected_steps + b.rejected_steps,
                 rhs_evaluations: a.rhs_evaluations + b.rhs_evaluations,
+                jacobian_evaluations: a.jacobian_evaluations + b.jacobian_evaluations,
                 min_step_s: a.min_step_s.min(b.min_step_s),
                 max_step_s: a.max_step_s.max(b.max_step_s),
             },
@@ -161,10 +162,11 @@ pub fn run(
     let dt_sample = period / length.samples_per_revolution.max(1) as f64;
     let settings = integrator_settings(model, params.ball_count);
     let method = settings.method;
+    let coordinates = ball_coordinates(method);
     let mut integrator = Integrator::new(settings, state::dimension(params.ball_count));
-    let mut equations = Equations::new(params, start);
+    let mut equations = Equations::in_coordinates(params, start, coordinates);
     let mut y = vec![0.0; equations.dimension()];
-    start.pack(&mut y);
+    start.pack_in(coordinates, &mut y);
     let mut dy = vec![0.0; y.len()];
     let mut before = y.clone();
     let wants_steps = sink.wants_steps();
@@ -181,7 +183,7 @@ pub fn run(
     let mut next_sample = t_start + sample_index as f64 * dt_sample;
     let fail = |t: f64, reason: String, y: &[f64], template: &State| {
         let mut state = template.clone();
-        state.unpack(t, y);
+        state.unpack_in(coordinates, t, y);
         DynamicsError::Integration {
             time: t,
             revolution: t / period,
@@ -210,21 +212,23 @@ pub fn run(
                 let reason = match e {
                     IntegratorError::StepTooSmall { t, step, error_norm, worst_component } => format!(
                         "step size collapsed to {step:.3e} s at t = {t:.6e} s (error norm {error_norm:.3e}, worst: {})",
-                        describe_component(worst_component, params.ball_count)
+                        describe_component_in(coordinates, worst_component, params.ball_count)
                     ),
                     IntegratorError::NonFinite { t, component } => format!(
                         "non-finite value at t = {t:.6e} s in {}",
-                        describe_component(component, params.ball_count)
+                        describe_component_in(coordinates, component, params.ball_count)
                     ),
                     IntegratorError::System(e) => e.to_string(),
                 };
                 fail(t_before, reason, &before, start)
             })?;
-            if renormalise_quaternions(&mut y, params.ball_count) {
+            let wrapped = coordinates == BallCoordinates::Cylindrical
+                && wrap_azimuths(&mut y, params.ball_count);
+            if renormalise_quaternions(&mut y, params.ball_count) || wrapped {
                 integrator.state_modified();
             }
             if wants_steps {
-                step_state.unpack(t, &y);
+                step_state.unpack_in(coordinates, t, &y);
                 let land = params.cage_contacts(&step_state, &mut pockets, &mut land_faces);
                 sink.accepted_step(&StepEvent {
                     time: t,
@@ -238,7 +242,7 @@ pub fn run(
         }
     }
     let mut end = start.clone();
-    end.unpack(t, &y);
+    end.unpack_in(coordinates, t, &y);
     let report = RunReport {
         simulated_time_s: t - start.time,
         shaft_revolutions: (t - start.time) / period,
@@ -250,10 +254,42 @@ pub fn run(
     Ok((report, end))
 }
 
+/// How the integrator's flat vector holds the balls' centres for `method`: cylindrical for
+/// the linearly implicit method (its Jacobian stays valid over a step only when the orbit is
+/// not mixed into the contacts' approach, [`BallCoordinates`]), Cartesian for the explicit
+/// pairs (today's resolved model, unchanged).
+pub fn ball_coordinates(method: integrator::Method) -> BallCoordinates {
+    match method {
+        integrator::Method::Ros34pw2 => BallCoordinates::Cylindrical,
+        integrator::Method::Rkf45 | integrator::Method::Dopri5 => BallCoordinates::Cartesian,
+    }
+}
+
+/// Keep each ball's azimuth within (-pi, pi] (cylindrical coordinates): a growing angle would
+/// loosen its relative tolerance revolution by revolution. Says whether one was moved (the
+/// integrator must then drop what it kept of the old vector).
+fn wrap_azimuths(y: &mut [f64], balls: usize) -> bool {
+    let layout = Layout::new(balls);
+    let mut changed = false;
+    for j in 0..balls {
+        let psi = &mut y[layout.ball(j).start + 2];
+        if psi.abs() > std::f64::consts::PI {
+            *psi -= std::f64::consts::TAU * (*psi / std::f64::consts::TAU).round();
+            changed = true;
+        }
+    }
+    changed
+}
+
 /// The fast loop's integrator settings from the scenario, for a system of `balls` balls.
 pub fn integrator_settings(model: &Model, balls: usize) -> integrator::Settings {
     let i = &model.integrator;
-    let absolute_tolerance = state::kinds(balls)
+    let method = match i.method {
+        crate::scenario::IntegratorMethod::Rkf45 => integrator::Method::Rkf45,
+        crate::scenario::IntegratorMethod::Dopri5 => integrator::Method::Dopri5,
+        crate::scenario::IntegratorMethod::Ros34pw2 => integrator::Method::Ros34pw2,
+    };
+    let absolute_tolerance = state::kinds_in(ball_coordinates(method), balls)
         .into_iter()
         .map(|k| match k {
             Kind::Position => i.absolute_tolerance_position_m,
@@ -264,10 +300,7 @@ pub fn integrator_settings(model: &Model, balls: usize) -> integrator::Settings 
         })
         .collect();
     integrator::Settings {
-        method: match i.method {
-            crate::scenario::IntegratorMethod::Rkf45 => integrator::Method::Rkf45,
-            crate::scenario::IntegratorMethod::Dopri5 => integrator::Method::Dopri5,
-        },
+        method,
         relative_tolerance: i.relative_tolerance,
         absolute_tolerance,
         initial_step: (1e-3 * i.max_step_s).max(i.min_step_s),
@@ -293,8 +326,33 @@ fn renormalise_quaternions(y: &mut [f64], balls: usize) -> bool {
     changed
 }
 
-/// The element and quantity a component of the flat state belongs to.
+/// The element and quantity a component of the flat state belongs to (balls in Cartesian
+/// coordinates).
 pub fn describe_component(index: usize, balls: usize) -> String {
+    describe_component_in(BallCoordinates::Cartesian, index, balls)
+}
+
+/// The element and quantity a component of the flat state belongs to, the balls' centres in
+/// `coordinates`.
+pub fn describe_component_in(coordinates: BallCoordinates, index: usize, balls: usize) -> String {
+    const CYLINDRICAL: [&str; 6] = [
+        "position x",
+        "radius",
+        "azimuth",
+        "velocity x",
+        "radial velocity",
+        "azimuth rate",
+    ];
+    if coordinates == BallCoordinates::Cylindrical
+        && index < balls * BALL_LEN
+        && index % BALL_LEN < 6
+    {
+        return format!(
+            "ball {} {}",
+            index / BALL_LEN,
+            CYLINDRICAL[index % BALL_LEN]
+        );
+    }
     const BALL: [&str; BALL_LEN] = [
         "position x",
         "position y",

@@ -191,6 +191,57 @@ impl Layout {
     }
 }
 
+/// How a ball's centre and its velocity are written in the flat vector: Cartesian
+/// `(x, y, z)`, `(x', y', z')` in the bearing frame, or cylindrical about the bearing axis,
+/// `(x, r, psi)`, `(x', r', psi')`, with `psi` the azimuth from +y about +x (so `y = r cos
+/// psi`, `z = r sin psi`). Cylindrical is the ball's natural frame (ADORE's): its orbit is
+/// `psi` at a nearly constant `r`, so the stiff approach of its contacts, along `x` and `r`,
+/// is not mixed with the orbit's curvature, as it is in Cartesian coordinates, where a
+/// straight step of length `v h` leaves the circle by `(v h)^2 / 2r`. The linearly implicit
+/// integrator needs that (see `dynamics/integrator/rosenbrock.rs`); the explicit ones keep
+/// Cartesian. Orientation and angular velocity are the same in both.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BallCoordinates {
+    Cartesian,
+    Cylindrical,
+}
+
+/// `(x, r, psi)`, `(x', r', psi')` of a centre at `p` moving at `v`.
+pub fn to_cylindrical(p: &Vector3<f64>, v: &Vector3<f64>) -> ([f64; 3], [f64; 3]) {
+    let r = p.y.hypot(p.z);
+    let psi = p.z.atan2(p.y);
+    let (s, c) = psi.sin_cos();
+    let radial = v.y * c + v.z * s;
+    let tangential = -v.y * s + v.z * c;
+    ([p.x, r, psi], [v.x, radial, tangential / r])
+}
+
+/// The centre and velocity of cylindrical `(x, r, psi)`, `(x', r', psi')`.
+pub fn from_cylindrical(p: [f64; 3], v: [f64; 3]) -> (Vector3<f64>, Vector3<f64>) {
+    let [x, r, psi] = p;
+    let (s, c) = psi.sin_cos();
+    let tangential = r * v[2];
+    (
+        Vector3::new(x, r * c, r * s),
+        Vector3::new(v[0], v[1] * c - tangential * s, v[1] * s + tangential * c),
+    )
+}
+
+/// `(x'', r'', psi'')` of a centre at cylindrical `p` moving at `v` under the bearing-frame
+/// acceleration `a`: `x'' = a_x`, `r'' = a . e_r + r psi'^2`, `psi'' = (a . e_theta - 2 r'
+/// psi') / r` (the polar-coordinate kinematics, e.g. Meriam & Kraige, *Dynamics*, §2/6).
+pub fn cylindrical_acceleration(p: [f64; 3], v: [f64; 3], a: &Vector3<f64>) -> [f64; 3] {
+    let [_, r, psi] = p;
+    let (s, c) = psi.sin_cos();
+    let radial = a.y * c + a.z * s;
+    let tangential = -a.y * s + a.z * c;
+    [
+        a.x,
+        radial + r * v[2] * v[2],
+        (tangential - 2.0 * v[1] * v[2]) / r,
+    ]
+}
+
 /// What kind of quantity a component of the flat vector is (for its absolute tolerance).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Kind {
@@ -207,13 +258,27 @@ pub fn dimension(balls: usize) -> usize {
     Layout::new(balls).dimension()
 }
 
-/// The kind of every component, in packing order.
+/// The kind of every component, in packing order, the balls in Cartesian coordinates.
 pub fn kinds(balls: usize) -> Vec<Kind> {
+    kinds_in(BallCoordinates::Cartesian, balls)
+}
+
+/// The kind of every component, in packing order, the balls in `coordinates` (the
+/// azimuth is an angle, its rate an angular velocity).
+pub fn kinds_in(coordinates: BallCoordinates, balls: usize) -> Vec<Kind> {
     use Kind::*;
     let mut k = Vec::with_capacity(dimension(balls));
     for _ in 0..balls {
-        k.extend([Position; 3]);
-        k.extend([Velocity; 3]);
+        match coordinates {
+            BallCoordinates::Cartesian => {
+                k.extend([Position; 3]);
+                k.extend([Velocity; 3]);
+            }
+            BallCoordinates::Cylindrical => {
+                k.extend([Position, Position, Angle]);
+                k.extend([Velocity, Velocity, AngularVelocity]);
+            }
+        }
         k.extend([Angle; 4]);
         k.extend([AngularVelocity; 3]);
     }
@@ -306,8 +371,13 @@ impl State {
         }
     }
 
-    /// Write into the flat vector `y` (of [`dimension`]).
+    /// Write into the flat vector `y` (of [`dimension`]), the balls in Cartesian coordinates.
     pub fn pack(&self, y: &mut [f64]) {
+        self.pack_in(BallCoordinates::Cartesian, y);
+    }
+
+    /// Write into the flat vector `y`, the balls' centres in `coordinates`.
+    pub fn pack_in(&self, coordinates: BallCoordinates, y: &mut [f64]) {
         let layout = Layout::new(self.balls.len());
         for (j, b) in self.balls.iter().enumerate() {
             put_body(
@@ -317,6 +387,11 @@ impl State {
                 &b.orientation,
                 &b.angular_velocity,
             );
+            if coordinates == BallCoordinates::Cylindrical {
+                let (p, v) = to_cylindrical(&b.position, &b.velocity);
+                y[layout.ball(j)][body::POSITION].copy_from_slice(&p);
+                y[layout.ball(j)][body::VELOCITY].copy_from_slice(&v);
+            }
         }
         let r = &self.inner_ring;
         put_ring(
@@ -337,13 +412,25 @@ impl State {
         self.wear.pack(&mut y[layout.wear()]);
     }
 
-    /// Read from the flat vector `y` into `self` (whose ball count sets the layout).
+    /// Read from the flat vector `y` into `self` (whose ball count sets the layout), the
+    /// balls in Cartesian coordinates.
     pub fn unpack(&mut self, time: f64, y: &[f64]) {
+        self.unpack_in(BallCoordinates::Cartesian, time, y);
+    }
+
+    /// Read from the flat vector `y`, the balls' centres in `coordinates`.
+    pub fn unpack_in(&mut self, coordinates: BallCoordinates, time: f64, y: &[f64]) {
         self.time = time;
         let layout = Layout::new(self.balls.len());
         for (j, b) in self.balls.iter_mut().enumerate() {
-            (b.position, b.velocity, b.orientation, b.angular_velocity) =
-                get_body(&y[layout.ball(j)]);
+            let chunk = &y[layout.ball(j)];
+            (b.position, b.velocity, b.orientation, b.angular_velocity) = get_body(chunk);
+            if coordinates == BallCoordinates::Cylindrical {
+                (b.position, b.velocity) = from_cylindrical(
+                    chunk[body::POSITION].try_into().unwrap(),
+                    chunk[body::VELOCITY].try_into().unwrap(),
+                );
+            }
         }
         let r = &y[layout.ring()];
         let t = &r[ring::TILT];
@@ -450,5 +537,43 @@ mod tests {
         back.unpack(0.25, &y);
         assert_eq!(back, state);
         assert_eq!(kinds(2).len(), y.len());
+    }
+}
+
+#[cfg(test)]
+mod cylindrical {
+    use super::*;
+
+    /// Reference: uniform circular motion, `r`, `psi'` constant: the Cartesian acceleration
+    /// `-r psi'^2 e_r` gives `r'' = 0`, `psi'' = 0` (Meriam & Kraige §2/6), and the conversions
+    /// round-trip a moving centre to 1e-15 relative.
+    #[test]
+    fn polar_kinematics_of_a_circular_orbit_and_round_trips() {
+        let (r, psi, rate) = (0.0214, 2.3, 2800.0);
+        let (p, v) = from_cylindrical([1e-4, r, psi], [0.01, 0.0, rate]);
+        let e_r = Vector3::new(0.0, psi.cos(), psi.sin());
+        let a = -r * rate * rate * e_r;
+        let [x2, r2, psi2] = cylindrical_acceleration([1e-4, r, psi], [0.01, 0.0, rate], &a);
+        assert_eq!(x2, 0.0);
+        assert!(r2.abs() < 1e-9 * r * rate * rate, "r'' = {r2}");
+        assert!(psi2.abs() < 1e-9 * rate * rate, "psi'' = {psi2}");
+        let (c, w) = to_cylindrical(&p, &Vector3::new(0.3, -2.0, 7.5));
+        let (p2, v2) = from_cylindrical(c, w);
+        assert!((p2 - p).norm() < 1e-15 * p.norm());
+        assert!((v2 - Vector3::new(0.3, -2.0, 7.5)).norm() < 1e-14 * 8.0);
+        assert!((v.norm() - (0.01_f64.hypot(r * rate))).abs() < 1e-12);
+        // A state packed and unpacked in cylindrical coordinates is the same state.
+        let mut state = State::at_rest(2);
+        state.balls[1].position = p;
+        state.balls[1].velocity = v;
+        state.balls[0].position = Vector3::new(0.0, 0.02, -0.003);
+        let mut y = vec![0.0; dimension(2)];
+        state.pack_in(BallCoordinates::Cylindrical, &mut y);
+        let mut back = state.clone();
+        back.unpack_in(BallCoordinates::Cylindrical, 0.0, &y);
+        for (a, b) in back.balls.iter().zip(&state.balls) {
+            assert!((a.position - b.position).norm() < 1e-17);
+            assert!((a.velocity - b.velocity).norm() < 1e-12);
+        }
     }
 }

@@ -52,7 +52,7 @@ pub struct DynamicsSummary {
 /// The integrator's step statistics over the run.
 #[derive(Debug, Clone, Serialize)]
 pub struct IntegratorSummary {
-    /// The embedded Runge-Kutta pair.
+    /// The integration method.
     pub method: Method,
     /// Accepted steps, count.
     pub steps: u64,
@@ -60,6 +60,8 @@ pub struct IntegratorSummary {
     pub rejected_steps: u64,
     /// Right-hand-side evaluations of the integration, count.
     pub rhs_evaluations: u64,
+    /// Jacobian evaluations of the linearly implicit method (0 for the explicit pairs), count.
+    pub jacobian_evaluations: u64,
     /// Smallest accepted step, s.
     pub min_step_s: f64,
     /// Largest accepted step, s.
@@ -149,6 +151,7 @@ impl IntegratorSummary {
             steps: i.steps,
             rejected_steps: i.rejected_steps,
             rhs_evaluations: i.rhs_evaluations,
+            jacobian_evaluations: i.jacobian_evaluations,
             min_step_s: i.min_step_s,
             max_step_s: i.max_step_s,
             sample_evaluations: r.sample_evaluations,

@@ -3,6 +3,7 @@
 //! ([`crate::wear`]); optionally continued window by window until the wear rates settle. The
 //! `dynamics` command and each wear epoch of the outer loop run this.
 
+pub mod accuracy_guard;
 pub mod dynamics_summary;
 pub mod summary;
 

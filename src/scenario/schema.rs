@@ -404,6 +404,8 @@ pub enum IntegratorMethod {
     Rkf45,
     /// Dormand-Prince 5(4).
     Dopri5,
+    /// Rosenbrock-W ROS34PW2, linearly implicit in each ball's race contacts.
+    Ros34pw2,
 }
 
 /// The fast loop's adaptive embedded Runge-Kutta integrator. The error of a step is measured

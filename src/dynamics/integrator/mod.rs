@@ -83,6 +83,9 @@
 
 use std::fmt;
 
+mod rosenbrock;
+pub use rosenbrock::{Jacobian, JacobianStructure};
+
 /// A first-order system `dy/dt = f(t, y)`.
 pub trait OdeSystem {
     /// What the right-hand side returns when the state is outside the model's validity.
@@ -94,6 +97,23 @@ pub trait OdeSystem {
     /// `t` in s, `y` and `dy` of length [`OdeSystem::dimension`]; `dy` in the units of `y` per
     /// second. Called only with finite `t` and `y`; every element of `dy` must be written.
     fn derivative(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), Self::Error>;
+
+    /// For the linearly implicit method ([`Method::Ros34pw2`]): which components the
+    /// approximation `W` of `df/dy` couples ([`JacobianStructure`]: dense diagonal blocks and a
+    /// border coupled to all of them). A component in none is integrated explicitly (its row of
+    /// `W` is zero). Called once, on the first step. Default: none (the method is then an
+    /// explicit Runge-Kutta method of order 3).
+    fn jacobian_structure(&self) -> JacobianStructure {
+        JacobianStructure::default()
+    }
+
+    /// `W` at `(t, y)`: the entries of `df_i/dy_j` the structure holds, written through
+    /// [`Jacobian`]'s parts. Any approximation keeps the method's order (it is a W-method); a
+    /// better one keeps it stable at longer steps. Default: nothing (no structure).
+    fn jacobian(&mut self, t: f64, y: &[f64], w: &mut Jacobian) -> Result<(), Self::Error> {
+        let _ = (t, y, w);
+        Ok(())
+    }
 }
 
 /// The embedded Runge-Kutta pair.
@@ -103,6 +123,10 @@ pub enum Method {
     Rkf45,
     /// Dormand-Prince 5(4) (HNW I, Table 5.2), 7 stages with FSAL.
     Dopri5,
+    /// Rang & Angermann's Rosenbrock-W method ROS34PW2 (BIT 45, 2005): linearly implicit in
+    /// the system's Jacobian blocks, order 3 with an embedded order 2, 4 stages, L-stable
+    /// ([`rosenbrock`]).
+    Ros34pw2,
 }
 
 /// Exact step statistics since [`Integrator::new`].
@@ -114,6 +138,8 @@ pub struct Stats {
     pub rejected_steps: u64,
     /// Calls of [`OdeSystem::derivative`], including any that returned an error.
     pub rhs_evaluations: u64,
+    /// Calls of [`OdeSystem::jacobian`] ([`Method::Ros34pw2`] only).
+    pub jacobian_evaluations: u64,
     /// Smallest accepted step, s (the shortened step landing on `t_end` counts); 0 before the
     /// first accepted step.
     pub min_step_s: f64,
@@ -287,13 +313,41 @@ const DOPRI5: Tableau = Tableau {
 };
 
 impl Method {
-    fn tableau(self) -> &'static Tableau {
+    /// The explicit pair's tableau (`None` for the linearly implicit method).
+    fn tableau(self) -> Option<&'static Tableau> {
         match self {
-            Method::Rkf45 => &RKF45,
-            Method::Dopri5 => &DOPRI5,
+            Method::Rkf45 => Some(&RKF45),
+            Method::Dopri5 => Some(&DOPRI5),
+            Method::Ros34pw2 => None,
+        }
+    }
+
+    /// Stage slots the integrator keeps: the explicit pairs' stage derivatives; for ROS34PW2
+    /// `f(t, y)` and the four increments.
+    fn slots(self) -> usize {
+        self.tableau().map_or(5, |t| t.stages)
+    }
+
+    fn fsal(self) -> bool {
+        self.tableau().is_some_and(|t| t.fsal)
+    }
+
+    /// The controller's exponents `(alpha, beta)` for an error estimate `O(h^q)`: `dopri5.f`'s
+    /// for the 5(4) pairs (`q = 5`); for ROS34PW2 (`q = 3`) the PI values `alpha = 0.7 / q`,
+    /// `beta = 0.4 / q` (HNW II, §IV.2, "PI controller", after Gustafsson).
+    fn controller(self) -> (f64, f64) {
+        match self {
+            Method::Rkf45 | Method::Dopri5 => (ALPHA, BETA),
+            Method::Ros34pw2 => (0.7 / 3.0, 0.4 / 3.0),
         }
     }
 }
+
+/// ROS34PW2 evaluates `W` afresh after this many accepted steps (and after a rejection of a
+/// step with an older one): a W-method keeps its order with any `W`, and a ball's contact
+/// stiffness changes over its passage through the load zone (a millisecond), not over a few
+/// steps of 5 to 10 us; the Jacobian costs about as much as three right-hand sides.
+const JACOBIAN_REUSE_STEPS: u32 = 8;
 
 /// Safety factor of the controller.
 const SAFETY: f64 = 0.9;
@@ -335,6 +389,13 @@ pub struct Integrator {
     k0_t: f64,
     /// Proposed size of the next trial step, s.
     h: f64,
+    /// ROS34PW2: the Jacobian blocks (set up on the first step) and whether `W` holds the
+    /// Jacobian at the current `(t, y)`.
+    jacobian: Jacobian,
+    jacobian_ready: bool,
+    w_valid: bool,
+    /// Accepted steps since `W` was evaluated.
+    w_age: u32,
     /// Error norm of the previous accepted step (PI term), floored.
     err_old: f64,
     stats: Stats,
@@ -345,7 +406,7 @@ impl Integrator {
     /// scenario is validated upstream); the first trial step is `initial_step` clamped to
     /// `[min_step, max_step]`.
     pub fn new(settings: Settings, dimension: usize) -> Self {
-        let stages = settings.method.tableau().stages;
+        let stages = settings.method.slots();
         let h = settings
             .initial_step
             .min(settings.max_step)
@@ -360,6 +421,10 @@ impl Integrator {
             k0_valid: false,
             k0_t: f64::NAN,
             h,
+            jacobian: Jacobian::default(),
+            jacobian_ready: false,
+            w_valid: false,
+            w_age: 0,
             err_old: ERR_OLD_FLOOR,
             stats: Stats::default(),
         }
@@ -403,6 +468,8 @@ impl Integrator {
             return Ok(0.0);
         }
         self.ensure_k0(system, t0, y)?;
+        self.ensure_jacobian(system, t0, y)?;
+        let (alpha, beta) = self.settings.method.controller();
 
         let min_step = self.settings.min_step;
         let max_step = self.settings.max_step;
@@ -438,15 +505,19 @@ impl Integrator {
                 Trial::Done { err, worst: _ } if err <= 1.0 => {
                     y.copy_from_slice(&self.y_new);
                     *t = t_new;
-                    if self.settings.method.tableau().fsal {
-                        let s = self.settings.method.tableau().stages;
+                    self.w_age += 1;
+                    if self.w_age >= JACOBIAN_REUSE_STEPS {
+                        self.w_valid = false;
+                    }
+                    if self.settings.method.fsal() {
+                        let s = self.settings.method.slots();
                         self.k.copy_within((s - 1) * n..s * n, 0);
                         self.k0_valid = true;
                         self.k0_t = t_new;
                     } else {
                         self.k0_valid = false;
                     }
-                    let factor = (SAFETY * err.powf(-ALPHA) * self.err_old.powf(BETA))
+                    let factor = (SAFETY * err.powf(-alpha) * self.err_old.powf(beta))
                         .clamp(MIN_FACTOR, MAX_FACTOR);
                     self.err_old = err.max(ERR_OLD_FLOOR);
                     let mut h_next = h_try * factor;
@@ -479,7 +550,7 @@ impl Integrator {
                             worst_component: worst,
                         });
                     }
-                    let factor = (SAFETY * err.powf(-ALPHA)).max(MIN_FACTOR);
+                    let factor = (SAFETY * err.powf(-alpha)).max(MIN_FACTOR);
                     h = (h_try * factor).min(max_step).max(min_step);
                 }
                 Trial::NonFinite { component } => {
@@ -493,6 +564,12 @@ impl Integrator {
             }
             rejected = true;
             self.h = h;
+            // A W-method stays of its order with a stale W, but a rejection may mean the
+            // stiffness has moved since: retry with W at the step's start.
+            if self.w_age > 0 {
+                self.w_valid = false;
+                self.ensure_jacobian(system, t0, y)?;
+            }
         }
     }
 
@@ -542,6 +619,33 @@ impl Integrator {
         Ok(())
     }
 
+    /// ROS34PW2: makes `W` the system's Jacobian at `(t, y)` (its structure asked
+    /// for on the first call). Nothing for the explicit pairs.
+    fn ensure_jacobian<S: OdeSystem>(
+        &mut self,
+        system: &mut S,
+        t: f64,
+        y: &[f64],
+    ) -> Result<(), IntegratorError<S::Error>> {
+        if self.settings.method != Method::Ros34pw2 || self.w_valid {
+            return Ok(());
+        }
+        if !self.jacobian_ready {
+            self.jacobian = Jacobian::new(system.jacobian_structure());
+            self.jacobian_ready = true;
+        }
+        self.stats.jacobian_evaluations += 1;
+        system
+            .jacobian(t, y, &mut self.jacobian)
+            .map_err(IntegratorError::System)?;
+        if let Some(component) = self.jacobian.first_non_finite() {
+            return Err(IntegratorError::NonFinite { t, component });
+        }
+        self.w_valid = true;
+        self.w_age = 0;
+        Ok(())
+    }
+
     /// One trial step of size `h` from `(t, y)` with `k_0` valid: stages `1..s`, the new state
     /// into `y_new`, `Σ e_j k_j` into `err_acc`, and the scaled RMS error norm.
     fn trial<S: OdeSystem>(
@@ -553,7 +657,9 @@ impl Integrator {
         t_new: f64,
     ) -> Result<Trial, S::Error> {
         let n = self.dimension;
-        let tab = self.settings.method.tableau();
+        let Some(tab) = self.settings.method.tableau() else {
+            return self.rosenbrock_trial(system, t, y, h, t_new);
+        };
         let s = tab.stages;
         for stage in 1..s {
             let last_fsal = tab.fsal && stage == s - 1;
@@ -586,7 +692,13 @@ impl Integrator {
             }
         }
         combine(&mut self.err_acc, &self.k, n, tab.e);
+        Ok(self.error_norm(y, h))
+    }
 
+    /// The scaled RMS norm of the error estimate `h err_acc` of the trial `y -> y_new`
+    /// (module documentation), or the first non-finite component.
+    fn error_norm(&self, y: &[f64], h: f64) -> Trial {
+        let n = self.dimension;
         let rtol = self.settings.relative_tolerance;
         let atol = &self.settings.absolute_tolerance;
         let mut sum = 0.0;
@@ -598,7 +710,7 @@ impl Integrator {
         for i in 0..n {
             let yn = self.y_new[i];
             if !yn.is_finite() {
-                return Ok(Trial::NonFinite { component: i });
+                return Trial::NonFinite { component: i };
             }
             if atol[i] == f64::INFINITY {
                 continue;
@@ -622,9 +734,9 @@ impl Integrator {
                     !(r * r).is_finite()
                 })
                 .unwrap_or(worst);
-            return Ok(Trial::NonFinite { component });
+            return Trial::NonFinite { component };
         }
-        Ok(Trial::Done { err, worst })
+        Trial::Done { err, worst }
     }
 
     /// One fixed step of size `h` with the propagated solution and no error control; returns
@@ -638,7 +750,9 @@ impl Integrator {
         h: f64,
     ) -> Result<f64, IntegratorError<S::Error>> {
         self.k0_valid = false;
+        self.w_valid = false;
         self.ensure_k0(system, *t, y)?;
+        self.ensure_jacobian(system, *t, y)?;
         let t_new = *t + h;
         match self
             .trial(system, *t, y, h, t_new)
@@ -722,6 +836,7 @@ mod tests {
     struct Counting<S> {
         inner: S,
         calls: u64,
+        jacobians: u64,
     }
     impl<S: OdeSystem> OdeSystem for Counting<S> {
         type Error = S::Error;
@@ -731,6 +846,13 @@ mod tests {
         fn derivative(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), S::Error> {
             self.calls += 1;
             self.inner.derivative(t, y, dy)
+        }
+        fn jacobian_structure(&self) -> JacobianStructure {
+            self.inner.jacobian_structure()
+        }
+        fn jacobian(&mut self, t: f64, y: &[f64], w: &mut Jacobian) -> Result<(), S::Error> {
+            self.jacobians += 1;
+            self.inner.jacobian(t, y, w)
         }
     }
 
@@ -1242,11 +1364,15 @@ mod tests {
 
     /// Reference: counting by hand. RKF45: 6 evaluations per accepted step plus 5 per rejected
     /// trial (k_0 reused); DOPRI5 with FSAL: 1 for the first k_0 plus 6 per trial, plus 1 after
-    /// each state_modified. Exact equality; min/max against the returned step sizes (exact),
-    /// arrival exactly at t_end (bitwise).
+    /// each state_modified; ROS34PW2: 4 per accepted step (`f(t, y)` and three stages) plus 3
+    /// per rejected trial; its Jacobians (as many as the system was asked for) one per
+    /// `JACOBIAN_REUSE_STEPS` accepted steps at least and one per trial at most (none for the
+    /// explicit pairs).
+    /// Exact equality; min/max against the returned step sizes (exact), arrival exactly at
+    /// t_end (bitwise).
     #[test]
     fn stats_count_exactly_and_last_step_lands_on_t_end() {
-        for method in METHODS {
+        for method in [Method::Rkf45, Method::Dopri5, Method::Ros34pw2] {
             // A large first step at a tight tolerance forces rejections.
             let mut s = settings(method, 1e-10, &[1e-10, 1e-10]);
             s.initial_step = 2.0;
@@ -1254,6 +1380,7 @@ mod tests {
             let mut sys = Counting {
                 inner: Oscillator,
                 calls: 0,
+                jacobians: 0,
             };
             let (mut t, mut y) = (0.0, [1.0, 0.0]);
             let t_end = 7.123_456_789;
@@ -1290,7 +1417,18 @@ mod tests {
             let expected = match method {
                 Method::Rkf45 => 6 * st.steps + 5 * st.rejected_steps,
                 Method::Dopri5 => 1 + 6 * (st.steps + st.rejected_steps) + modified,
+                Method::Ros34pw2 => 4 * st.steps + 3 * st.rejected_steps,
             };
+            assert_eq!(st.jacobian_evaluations, sys.jacobians, "{method:?}");
+            if method == Method::Ros34pw2 {
+                let fewest = st.steps.div_ceil(JACOBIAN_REUSE_STEPS as u64);
+                assert!(
+                    (fewest..=st.steps + st.rejected_steps).contains(&st.jacobian_evaluations),
+                    "{st:?}"
+                );
+            } else {
+                assert_eq!(st.jacobian_evaluations, 0);
+            }
             assert_eq!(st.rhs_evaluations, expected, "{method:?}");
             assert_eq!(st.min_step_s, min_h);
             assert_eq!(st.max_step_s, max_h);

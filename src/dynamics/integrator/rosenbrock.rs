@@ -1,0 +1,670 @@
+//! The linearly implicit pair: ROS34PW2, a Rosenbrock-W method of order 3 with an embedded
+//! solution of order 2, 4 stages, L-stable and stiffly accurate (J. Rang & L. Angermann, *New
+//! Rosenbrock W-methods of order 3 for partial differential algebraic equations of index 1*,
+//! BIT Numer. Math. 45 (2005) 761–787, Table "ROS34PW2"; the form of HNW II, §IV.7, (7.4)).
+//!
+//! A step of size `h` from `(t, y)`, with `W` an approximation of the Jacobian `df/dy`:
+//!
+//! ```text
+//! (I - h γ W) k_i = h f(t + α_i h, y + Σ_{j<i} α_ij k_j) + h W Σ_{j<i} γ_ij k_j,  i = 1..4
+//! y_new = y + Σ b_i k_i,    error estimate  Σ (b_i - b̂_i) k_i
+//! ```
+//!
+//! **Why a W-method.** Its order conditions hold for *any* `W` (HNW II, §IV.7, "W-methods"),
+//! so `W` may be approximate, stale, or zero in parts: the fast loop supplies only dense
+//! diagonal blocks of it (each ball's own translation and rotation, where the stiffness of its
+//! contacts lives) and every other component is integrated explicitly by the same stages (its
+//! row of `W` is zero); the time derivative `df/dt` of the non-autonomous terms is likewise
+//! left out (a zero column of the autonomised system's `W`), so no `γ_i h^2 f_t` term is
+//! needed. L-stability (`R(∞) = 0`) damps a mode far faster than the step instead of
+//! resolving it: the step is set by the error of what the norm controls, not by the stability
+//! of the stiffest mode. The tests check the order (3 with the exact, a zero and a wrong `W`)
+//! and the damping of a stiff mode at steps far beyond an explicit method's limit.
+
+use super::{Integrator, OdeSystem, Trial};
+
+/// ROS34PW2 in the form above (Rang & Angermann 2005): `γ`, `α_ij`, `γ_ij`, `b`, `b̂`.
+pub(super) struct RosenbrockTableau {
+    pub gamma: f64,
+    /// `alpha[i]` is the row of stage `i` (length `i`).
+    pub alpha: [&'static [f64]; 4],
+    /// `gamma_ij` below the diagonal, row `i` of length `i`.
+    pub gamma_below: [&'static [f64]; 4],
+    pub b: [f64; 4],
+    pub b_hat: [f64; 4],
+}
+
+impl RosenbrockTableau {
+    /// The stage's node `α_i = Σ_j α_ij`.
+    fn node(&self, stage: usize) -> f64 {
+        self.alpha[stage].iter().sum()
+    }
+}
+
+#[rustfmt::skip]
+pub(super) const ROS34PW2: RosenbrockTableau = RosenbrockTableau {
+    gamma: 4.3586652150845900e-1,
+    alpha: [
+        &[],
+        &[8.7173304301691801e-1],
+        &[8.4457060015369423e-1, -1.1299064236484185e-1],
+        &[0.0, 0.0, 1.0],
+    ],
+    gamma_below: [
+        &[],
+        &[-8.7173304301691801e-1],
+        &[-9.0338057013044082e-1, 5.4180672388095326e-2],
+        &[2.4212380706095346e-1, -1.2232505839045147, 5.4526025533510214e-1],
+    ],
+    b: [2.4212380706095346e-1, -1.2232505839045147, 1.5452602553351020, 4.3586652150845900e-1],
+    b_hat: [3.7810903145819369e-1, -9.6042292212423178e-2, 5.0e-1, 2.1793326075422950e-1],
+};
+
+/// Which components `W` couples: dense diagonal blocks (each ball) and a border (the ring)
+/// coupled to every block and to itself. A component in neither has a zero row and column: it
+/// is integrated explicitly.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct JacobianStructure {
+    pub blocks: Vec<Vec<usize>>,
+    pub border: Vec<usize>,
+}
+
+/// `W` in the bordered block-diagonal ("arrowhead") form of a [`JacobianStructure`], and the
+/// factors of `I - h γ W`, allocated once: per block `j` its own `B_j` (rows and columns its
+/// components), `C_j` (its rows, the border's columns), `D_j` (the border's rows, its
+/// columns), and the border's own `R`; each row-major. The system fills `B`, `C`, `D`, `R`
+/// through [`Jacobian::block`], [`Jacobian::block_border`], [`Jacobian::border_block`] and
+/// [`Jacobian::border`].
+#[derive(Clone, Debug, Default)]
+pub struct Jacobian {
+    structure: JacobianStructure,
+    b: Vec<Vec<f64>>,
+    c: Vec<Vec<f64>>,
+    d: Vec<Vec<f64>>,
+    r: Vec<f64>,
+    /// LU factors of each `A_j = I - s B_j` with pivots, `Z_j = A_j^-1 (-s C_j)`, and the
+    /// Schur complement `S = I - s R - Σ (-s D_j) Z_j` with its pivots.
+    a_lu: Vec<Vec<f64>>,
+    a_pivots: Vec<Vec<usize>>,
+    z: Vec<Vec<f64>>,
+    s_lu: Vec<f64>,
+    s_pivots: Vec<usize>,
+    scale: f64,
+    /// Scratch: one block's values, the border's.
+    scratch: Vec<f64>,
+    border_scratch: Vec<f64>,
+}
+
+impl Jacobian {
+    pub fn new(structure: JacobianStructure) -> Self {
+        let r = structure.border.len();
+        let sizes: Vec<usize> = structure.blocks.iter().map(Vec::len).collect();
+        let longest = sizes.iter().copied().max().unwrap_or(0).max(r);
+        Self {
+            b: sizes.iter().map(|m| vec![0.0; m * m]).collect(),
+            c: sizes.iter().map(|m| vec![0.0; m * r]).collect(),
+            d: sizes.iter().map(|m| vec![0.0; r * m]).collect(),
+            r: vec![0.0; r * r],
+            a_lu: sizes.iter().map(|m| vec![0.0; m * m]).collect(),
+            a_pivots: sizes.iter().map(|&m| vec![0; m]).collect(),
+            z: sizes.iter().map(|m| vec![0.0; m * r]).collect(),
+            s_lu: vec![0.0; r * r],
+            s_pivots: vec![0; r],
+            scale: 0.0,
+            scratch: vec![0.0; longest],
+            border_scratch: vec![0.0; r],
+            structure,
+        }
+    }
+
+    pub fn structure(&self) -> &JacobianStructure {
+        &self.structure
+    }
+
+    /// `B_j`: block `j`'s rows, its own columns.
+    pub fn block(&mut self, j: usize) -> &mut [f64] {
+        &mut self.b[j]
+    }
+
+    /// `C_j`: block `j`'s rows, the border's columns.
+    pub fn block_border(&mut self, j: usize) -> &mut [f64] {
+        &mut self.c[j]
+    }
+
+    /// `D_j`: the border's rows, block `j`'s columns.
+    pub fn border_block(&mut self, j: usize) -> &mut [f64] {
+        &mut self.d[j]
+    }
+
+    /// `R`: the border's rows and columns.
+    pub fn border(&mut self) -> &mut [f64] {
+        &mut self.r
+    }
+
+    /// The first component whose row holds a value that is not finite.
+    pub fn first_non_finite(&self) -> Option<usize> {
+        let st = &self.structure;
+        let r = st.border.len();
+        for (j, comps) in st.blocks.iter().enumerate() {
+            let m = comps.len();
+            for (row, &comp) in comps.iter().enumerate() {
+                let own = &self.b[j][row * m..(row + 1) * m];
+                let border = &self.c[j][row * r..(row + 1) * r];
+                if own.iter().chain(border).any(|v| !v.is_finite()) {
+                    return Some(comp);
+                }
+            }
+        }
+        for (row, &comp) in st.border.iter().enumerate() {
+            let own = &self.r[row * r..(row + 1) * r];
+            if own.iter().any(|v| !v.is_finite())
+                || self.d.iter().any(|d| {
+                    let m = d.len() / r.max(1);
+                    d[row * m..(row + 1) * m].iter().any(|v| !v.is_finite())
+                })
+            {
+                return Some(comp);
+            }
+        }
+        None
+    }
+
+    /// Factors `I - s W`: each block's LU, `Z_j`, and the Schur complement's LU. `false` when a
+    /// factor is singular (the step is then retried shorter).
+    fn factor(&mut self, s: f64) -> bool {
+        self.scale = s;
+        let r = self.structure.border.len();
+        for (i, (l, w)) in self.s_lu.iter_mut().zip(&self.r).enumerate() {
+            *l = if i / r == i % r { 1.0 } else { 0.0 } - s * w;
+        }
+        for j in 0..self.structure.blocks.len() {
+            let m = self.structure.blocks[j].len();
+            let a = &mut self.a_lu[j];
+            for (i, (l, w)) in a.iter_mut().zip(&self.b[j]).enumerate() {
+                *l = if i / m == i % m { 1.0 } else { 0.0 } - s * w;
+            }
+            if !lu_factor(a, m, &mut self.a_pivots[j]) {
+                return false;
+            }
+            // Z_j = A_j^-1 (-s C_j), one border column at a time; S -= (-s D_j) Z_j.
+            let col = &mut self.scratch[..m];
+            for k in 0..r {
+                for (row, v) in col.iter_mut().enumerate() {
+                    *v = -s * self.c[j][row * r + k];
+                }
+                lu_solve(&self.a_lu[j], m, &self.a_pivots[j], col);
+                for (row, v) in col.iter().enumerate() {
+                    self.z[j][row * r + k] = *v;
+                }
+            }
+            for i in 0..r {
+                for k in 0..r {
+                    let dz: f64 = (0..m)
+                        .map(|c| self.d[j][i * m + c] * self.z[j][c * r + k])
+                        .sum();
+                    self.s_lu[i * r + k] += s * dz;
+                }
+            }
+        }
+        r == 0 || lu_factor(&mut self.s_lu, r, &mut self.s_pivots)
+    }
+
+    /// `out += scale W u` on the structure's components (others untouched).
+    fn add_product(&self, scale: f64, u: &[f64], out: &mut [f64]) {
+        let st = &self.structure;
+        let r = st.border.len();
+        let ur = |k: usize| u[st.border[k]];
+        for (j, comps) in st.blocks.iter().enumerate() {
+            let m = comps.len();
+            for (row, &i) in comps.iter().enumerate() {
+                let own: f64 = (0..m).map(|c| self.b[j][row * m + c] * u[comps[c]]).sum();
+                let border: f64 = (0..r).map(|k| self.c[j][row * r + k] * ur(k)).sum();
+                out[i] += scale * (own + border);
+            }
+        }
+        for (row, &i) in st.border.iter().enumerate() {
+            let mut sum: f64 = (0..r).map(|k| self.r[row * r + k] * ur(k)).sum();
+            for (j, comps) in st.blocks.iter().enumerate() {
+                let m = comps.len();
+                sum += (0..m)
+                    .map(|c| self.d[j][row * m + c] * u[comps[c]])
+                    .sum::<f64>();
+            }
+            out[i] += scale * sum;
+        }
+    }
+
+    /// `x = (I - s W)^-1 x` in place on the structure's components (others unchanged, their
+    /// rows of `W` being zero), with the factors of [`Jacobian::factor`]: `y_j = A_j^-1 x_j`,
+    /// `x_r = S^-1 (x_r + s Σ D_j y_j)`, `x_j = y_j - Z_j x_r`.
+    fn solve(&mut self, x: &mut [f64]) {
+        let st = &self.structure;
+        let r = st.border.len();
+        let s = self.scale;
+        let xr = &mut self.border_scratch;
+        for (v, &i) in xr.iter_mut().zip(&st.border) {
+            *v = x[i];
+        }
+        for (j, comps) in st.blocks.iter().enumerate() {
+            let m = comps.len();
+            let y = &mut self.scratch[..m];
+            for (v, &i) in y.iter_mut().zip(comps) {
+                *v = x[i];
+            }
+            lu_solve(&self.a_lu[j], m, &self.a_pivots[j], y);
+            for (v, &i) in y.iter().zip(comps) {
+                x[i] = *v;
+            }
+            for (row, v) in xr.iter_mut().enumerate() {
+                *v += s * (0..m).map(|c| self.d[j][row * m + c] * y[c]).sum::<f64>();
+            }
+        }
+        if r == 0 {
+            return;
+        }
+        lu_solve(&self.s_lu, r, &self.s_pivots, xr);
+        for (v, &i) in xr.iter().zip(&st.border) {
+            x[i] = *v;
+        }
+        for (j, comps) in st.blocks.iter().enumerate() {
+            for (row, &i) in comps.iter().enumerate() {
+                x[i] -= (0..r).map(|k| self.z[j][row * r + k] * xr[k]).sum::<f64>();
+            }
+        }
+    }
+}
+
+/// In-place LU factorisation with partial pivoting of the row-major `m x m` matrix `a`
+/// (Golub & Van Loan, *Matrix Computations*, 4th ed., Algorithm 3.4.1): `P A = L U`, `L`
+/// unit lower below the diagonal, `U` on and above; `pivots[k]` the row swapped with `k`.
+/// `false` when a pivot is zero or not finite.
+fn lu_factor(a: &mut [f64], m: usize, pivots: &mut [usize]) -> bool {
+    for k in 0..m {
+        let p = (k..m)
+            .max_by(|&i, &j| a[i * m + k].abs().total_cmp(&a[j * m + k].abs()))
+            .unwrap_or(k);
+        pivots[k] = p;
+        if p != k {
+            for c in 0..m {
+                a.swap(k * m + c, p * m + c);
+            }
+        }
+        let pivot = a[k * m + k];
+        if pivot == 0.0 || !pivot.is_finite() {
+            return false;
+        }
+        for i in k + 1..m {
+            let l = a[i * m + k] / pivot;
+            a[i * m + k] = l;
+            if l != 0.0 {
+                for c in k + 1..m {
+                    a[i * m + c] -= l * a[k * m + c];
+                }
+            }
+        }
+    }
+    true
+}
+
+/// Solves `A x = b` in place with the factors of [`lu_factor`].
+fn lu_solve(lu: &[f64], m: usize, pivots: &[usize], b: &mut [f64]) {
+    for k in 0..m {
+        b.swap(k, pivots[k]);
+    }
+    for i in 1..m {
+        let s: f64 = (0..i).map(|c| lu[i * m + c] * b[c]).sum();
+        b[i] -= s;
+    }
+    for i in (0..m).rev() {
+        let s: f64 = (i + 1..m).map(|c| lu[i * m + c] * b[c]).sum();
+        b[i] = (b[i] - s) / lu[i * m + i];
+    }
+}
+
+impl Integrator {
+    /// One ROS34PW2 trial of size `h` from `(t, y)` with `f(t, y)` valid in `k[..n]` and `W`
+    /// evaluated at `(t, y)`: the increments into `k[n..5n]`, the new state into `y_new`, the
+    /// error estimate divided by `h` into `err_acc` (the norm's convention), and the norm.
+    pub(super) fn rosenbrock_trial<S: OdeSystem>(
+        &mut self,
+        system: &mut S,
+        t: f64,
+        y: &[f64],
+        h: f64,
+        t_new: f64,
+    ) -> Result<Trial, S::Error> {
+        let n = self.dimension;
+        let tab = &ROS34PW2;
+        if !self.jacobian.factor(h * tab.gamma) {
+            let st = self.jacobian.structure();
+            let component = st.blocks.first().map_or(0, |c| c[0]);
+            return Ok(Trial::NonFinite { component });
+        }
+        for stage in 0..4 {
+            // The stage's derivative into `k_stage` (slot 0 holds f(t, y)).
+            let (f0, increments) = self.k.split_at_mut(n);
+            let (done, rest) = increments.split_at_mut(stage * n);
+            let k_stage = &mut rest[..n];
+            if stage == 0 {
+                k_stage.copy_from_slice(f0);
+            } else {
+                super::combine(&mut self.y_stage, done, n, tab.alpha[stage]);
+                for (a, &yv) in self.y_stage.iter_mut().zip(y) {
+                    *a += yv;
+                }
+                let node = tab.node(stage);
+                let t_stage = if node == 1.0 { t_new } else { t + node * h };
+                self.stats.rhs_evaluations += 1;
+                system.derivative(t_stage, &self.y_stage, k_stage)?;
+                if let Some(component) = k_stage.iter().position(|v| !v.is_finite()) {
+                    return Ok(Trial::NonFinite { component });
+                }
+            }
+            // r = h f + h W Σ γ_ij k_j, then k = (I - h γ W)^-1 r.
+            k_stage.iter_mut().for_each(|v| *v *= h);
+            if stage > 0 {
+                super::combine(&mut self.err_acc, done, n, tab.gamma_below[stage]);
+                self.jacobian.add_product(h, &self.err_acc, k_stage);
+            }
+            self.jacobian.solve(k_stage);
+        }
+        let increments = &self.k[n..5 * n];
+        super::combine(&mut self.y_new, increments, n, &tab.b);
+        for (a, &yv) in self.y_new.iter_mut().zip(y) {
+            *a += yv;
+        }
+        let e: [f64; 4] = std::array::from_fn(|i| (tab.b[i] - tab.b_hat[i]) / h);
+        super::combine(&mut self.err_acc, increments, n, &e);
+        Ok(self.error_norm(y, h))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The order conditions of a W-method (HNW II, §IV.7, "W-methods"): `W` being arbitrary,
+    /// each elementary differential's coefficient must match separately, and those of trees
+    /// with a `W` node (coefficients `γ*_ij = γ_ij + γ δ_ij`) must vanish, the exact solution
+    /// having none. Up to order 3 for `b` (`Σ b = 1`; `Σ b α_i = 1/2`, `Σ b γ*_i = 0`;
+    /// `Σ b α_i^2 = 1/3`, `Σ b α_ij α_j = 1/6`, `Σ b α_ij γ*_j = Σ b γ*_ij α_j = Σ b γ*_ij γ*_j
+    /// = 0`, with `α_i = Σ_j α_ij`, `γ*_i = Σ_j γ*_ij`) and up to order 2 for `b̂`. Tolerance
+    /// 1e-14: the coefficients are published to 17 digits.
+    #[test]
+    fn ros34pw2_satisfies_the_w_order_conditions() {
+        let t = &ROS34PW2;
+        let s = 4;
+        let alpha = |i: usize, j: usize| if j < i { t.alpha[i][j] } else { 0.0 };
+        let gamma = |i: usize, j: usize| match j.cmp(&i) {
+            std::cmp::Ordering::Less => t.gamma_below[i][j],
+            std::cmp::Ordering::Equal => t.gamma,
+            std::cmp::Ordering::Greater => 0.0,
+        };
+        let a: Vec<f64> = (0..s).map(|i| (0..s).map(|j| alpha(i, j)).sum()).collect();
+        let g: Vec<f64> = (0..s).map(|i| (0..s).map(|j| gamma(i, j)).sum()).collect();
+        let close =
+            |x: f64, y: f64, what: &str| assert!((x - y).abs() < 1e-14, "{what}: {x} against {y}");
+        type Coeff<'a> = &'a dyn Fn(usize, usize) -> f64;
+        let tall = |w: &[f64; 4], m: Coeff, v: &[f64]| -> f64 {
+            (0..s)
+                .map(|i| w[i] * (0..s).map(|j| m(i, j) * v[j]).sum::<f64>())
+                .sum()
+        };
+        for (w, label) in [(&t.b, "b"), (&t.b_hat, "b_hat")] {
+            let sum = |v: &dyn Fn(usize) -> f64| (0..s).map(|i| w[i] * v(i)).sum::<f64>();
+            close(sum(&|_| 1.0), 1.0, &format!("{label}: order 1"));
+            close(sum(&|i| a[i]), 0.5, &format!("{label}: order 2, f' f"));
+            close(sum(&|i| g[i]), 0.0, &format!("{label}: order 2, W f"));
+        }
+        let b = &t.b;
+        let sum = |v: &dyn Fn(usize) -> f64| (0..s).map(|i| b[i] * v(i)).sum::<f64>();
+        close(sum(&|i| a[i] * a[i]), 1.0 / 3.0, "order 3, f''(f, f)");
+        close(tall(b, &alpha, &a), 1.0 / 6.0, "order 3, f' f' f");
+        close(tall(b, &alpha, &g), 0.0, "order 3, f' W f");
+        close(tall(b, &gamma, &a), 0.0, "order 3, W f' f");
+        close(tall(b, &gamma, &g), 0.0, "order 3, W W f");
+    }
+
+    #[test]
+    fn lu_solves_a_pivoting_system() {
+        // A needs a row swap at once (zero leading entry); x = (1, 2, 3).
+        let mut a = vec![0.0, 2.0, 1.0, 1.0, 1.0, 1.0, 4.0, -1.0, 2.0];
+        let x = [1.0, 2.0, 3.0];
+        let mut b: Vec<f64> = (0..3)
+            .map(|i| (0..3).map(|c| a[i * 3 + c] * x[c]).sum())
+            .collect();
+        let mut piv = vec![0; 3];
+        assert!(lu_factor(&mut a, 3, &mut piv));
+        lu_solve(&a, 3, &piv, &mut b);
+        for (u, v) in b.iter().zip(x) {
+            assert!((u - v).abs() < 1e-14, "{b:?}");
+        }
+    }
+}
+
+#[cfg(test)]
+mod convergence {
+    use super::super::{Integrator, Jacobian, JacobianStructure, Method, OdeSystem, Settings};
+
+    /// The Van der Pol oscillator `x' = v, v' = mu (1 - x^2) v - x` (nonlinear, with a
+    /// Jacobian block over both components), its `W` the exact Jacobian times `scale` plus
+    /// `skew` off the diagonal: `scale = 1, skew = 0` exact, `scale = 0` none (the explicit
+    /// method), others wrong.
+    struct VanDerPol {
+        mu: f64,
+        scale: f64,
+        skew: f64,
+    }
+    impl OdeSystem for VanDerPol {
+        type Error = String;
+        fn dimension(&self) -> usize {
+            2
+        }
+        fn derivative(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), String> {
+            dy[0] = y[1];
+            dy[1] = self.mu * (1.0 - y[0] * y[0]) * y[1] - y[0];
+            Ok(())
+        }
+        fn jacobian_structure(&self) -> JacobianStructure {
+            JacobianStructure {
+                blocks: vec![vec![0, 1]],
+                border: vec![],
+            }
+        }
+        fn jacobian(&mut self, _t: f64, y: &[f64], w: &mut Jacobian) -> Result<(), String> {
+            let w = w.block(0);
+            let exact = [
+                0.0,
+                1.0,
+                -2.0 * self.mu * y[0] * y[1] - 1.0,
+                self.mu * (1.0 - y[0] * y[0]),
+            ];
+            for (i, (w, e)) in w.iter_mut().zip(exact).enumerate() {
+                *w = self.scale * e + if i == 1 || i == 2 { self.skew } else { 0.0 };
+            }
+            Ok(())
+        }
+    }
+
+    fn settings() -> Settings {
+        Settings {
+            method: Method::Ros34pw2,
+            relative_tolerance: 1e-6,
+            absolute_tolerance: vec![1e-6; 2],
+            initial_step: 1e-3,
+            min_step: 1e-12,
+            max_step: 1.0,
+        }
+    }
+
+    /// `y` at `t_final` after `n` fixed steps from (2, 0).
+    fn solve(sys: &mut VanDerPol, t_final: f64, n: usize) -> [f64; 2] {
+        let mut integ = Integrator::new(settings(), 2);
+        let (mut t, mut y) = (0.0, vec![2.0, 0.0]);
+        for _ in 0..n {
+            integ
+                .fixed_step(sys, &mut t, &mut y, t_final / n as f64)
+                .unwrap();
+        }
+        [y[0], y[1]]
+    }
+
+    /// Reference: the order of a W-method holds for any `W` (HNW II, §IV.7). Van der Pol
+    /// with mu = 1 to t = 2, against a solution with 8 times the finest step's count: with the
+    /// exact Jacobian, none (`W = 0`) and a wrong one (J plus 5 off the diagonal), the observed order
+    /// `log2(e(h)/e(h/2))` over h = 2/40 .. 2/320 lies in [2.8, 3.4] (expected 3).
+    #[test]
+    fn ros34pw2_is_of_order_three_with_any_w() {
+        for (scale, skew) in [(1.0, 0.0), (0.0, 0.0), (1.0, 5.0)] {
+            let mut sys = VanDerPol {
+                mu: 1.0,
+                scale,
+                skew,
+            };
+            let reference = solve(&mut sys, 2.0, 2560);
+            let errors: Vec<f64> = [40, 80, 160, 320]
+                .iter()
+                .map(|&n| {
+                    let y = solve(&mut sys, 2.0, n);
+                    ((y[0] - reference[0]).powi(2) + (y[1] - reference[1]).powi(2)).sqrt()
+                })
+                .collect();
+            let orders: Vec<f64> = errors.windows(2).map(|w| (w[0] / w[1]).log2()).collect();
+            println!(
+                "W = {scale} J + {skew} (off-diagonal): errors {errors:?}, orders {orders:.3?}"
+            );
+            for p in &orders {
+                assert!(
+                    (2.8..=3.4).contains(p),
+                    "W = {scale} J + {skew}: observed order {p} ({errors:?})"
+                );
+            }
+        }
+    }
+
+    /// `y' = lambda (y - cos t) - sin t`, `y = cos t` once the transient `exp(lambda t)` has
+    /// gone (Prothero-Robinson), with `lambda = -1e6` and the exact Jacobian. Reference: an
+    /// L-stable method (`R(inf) = 0`, Rang & Angermann 2005) damps the stiff mode at any step:
+    /// from `y(0) = 2` (a transient of amplitude 1) the adaptive run to t = 10 at rtol = atol
+    /// = 1e-6 takes fewer than 2000 steps, the step set by the accuracy of cos t (an explicit
+    /// method's stability needs `h < 3.3e-6`, over 3e6 steps), and ends within 1e-5 of cos 10.
+    #[test]
+    fn ros34pw2_damps_a_stiff_mode_at_long_steps() {
+        struct Prothero;
+        impl OdeSystem for Prothero {
+            type Error = String;
+            fn dimension(&self) -> usize {
+                1
+            }
+            fn derivative(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), String> {
+                dy[0] = -1e6 * (y[0] - t.cos()) - t.sin();
+                Ok(())
+            }
+            fn jacobian_structure(&self) -> JacobianStructure {
+                JacobianStructure {
+                    blocks: vec![],
+                    border: vec![0],
+                }
+            }
+            fn jacobian(&mut self, _t: f64, _y: &[f64], w: &mut Jacobian) -> Result<(), String> {
+                w.border()[0] = -1e6;
+                Ok(())
+            }
+        }
+        let mut integ = Integrator::new(
+            Settings {
+                absolute_tolerance: vec![1e-6],
+                ..settings()
+            },
+            1,
+        );
+        let (mut t, mut y) = (0.0, vec![2.0]);
+        while t < 10.0 {
+            integ.step(&mut Prothero, &mut t, &mut y, 10.0).unwrap();
+            assert!(integ.stats().steps < 2000, "too many steps at t = {t}");
+        }
+        let s = integ.stats();
+        println!(
+            "{} steps, {} rejected, y(10) - cos 10 = {:.3e}",
+            s.steps,
+            s.rejected_steps,
+            y[0] - 10f64.cos()
+        );
+        assert!((y[0] - 10f64.cos()).abs() < 1e-5, "y(10) = {}", y[0]);
+    }
+}
+
+#[cfg(test)]
+mod arrowhead {
+    use super::*;
+    use nalgebra::{DMatrix, DVector};
+
+    /// Reference: dense Gaussian elimination (nalgebra's LU). `(I - s W) x = b` solved through
+    /// the blocks' factors and the Schur complement equals the dense solution, and `W u` the
+    /// dense product, to 1e-12 relative; two blocks of 3 and 2 components and a border of 2,
+    /// spread over 9 components (two outside the structure), W's entries pseudo-random.
+    #[test]
+    fn bordered_solve_and_product_equal_the_dense_ones() {
+        let structure = JacobianStructure {
+            blocks: vec![vec![0, 2, 3], vec![5, 6]],
+            border: vec![7, 1],
+        };
+        let mut w = Jacobian::new(structure.clone());
+        let mut seed = 12345_u64;
+        let mut next = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let n = 9;
+        let mut dense = DMatrix::<f64>::zeros(n, n);
+        let rb = structure.border.len();
+        for (j, comps) in structure.blocks.iter().enumerate() {
+            let m = comps.len();
+            for r in 0..m {
+                for c in 0..m {
+                    let v = 3.0 * next();
+                    w.block(j)[r * m + c] = v;
+                    dense[(comps[r], comps[c])] = v;
+                }
+                for k in 0..rb {
+                    let (v, u) = (next(), next());
+                    w.block_border(j)[r * rb + k] = v;
+                    dense[(comps[r], structure.border[k])] = v;
+                    w.border_block(j)[k * m + r] = u;
+                    dense[(structure.border[k], comps[r])] = u;
+                }
+            }
+        }
+        for a in 0..rb {
+            for b in 0..rb {
+                let v = 2.0 * next();
+                w.border()[a * rb + b] = v;
+                dense[(structure.border[a], structure.border[b])] = v;
+            }
+        }
+        let s = 0.7;
+        let b: Vec<f64> = (0..n).map(|_| next()).collect();
+        let expected = (DMatrix::identity(n, n) - s * &dense)
+            .lu()
+            .solve(&DVector::from_vec(b.clone()))
+            .unwrap();
+        assert!(w.factor(s));
+        let mut x = b.clone();
+        w.solve(&mut x);
+        let mut product = vec![0.0; n];
+        w.add_product(1.0, &b, &mut product);
+        let dense_product = &dense * DVector::from_vec(b);
+        for i in 0..n {
+            assert!(
+                (x[i] - expected[i]).abs() < 1e-12 * expected.amax(),
+                "solve, component {i}"
+            );
+            assert!(
+                (product[i] - dense_product[i]).abs() < 1e-12 * dense_product.amax(),
+                "product, component {i}"
+            );
+        }
+    }
+}

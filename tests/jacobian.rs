@@ -1,0 +1,140 @@
+//! The fast path's Jacobian approximation (the linearly implicit integrator's `W`, each
+//! ball's block in cylindrical coordinates bordered by the inner ring) against central
+//! differences of the whole right-hand side, on a state of the reference run after three
+//! revolutions (balls in the load zone, on their pockets, the cage on its land).
+
+use cagewear::dynamics::integrator::{Jacobian, OdeSystem};
+use cagewear::dynamics::observe::MemorySink;
+use cagewear::dynamics::state::BallCoordinates;
+use cagewear::dynamics::{self, Equations, RunLength, Setup};
+use cagewear::model::Model;
+use cagewear::scenario::load;
+use std::path::Path;
+
+/// Reference: the right-hand side itself. `W` holds the race contacts only, so it must equal
+/// the whole right-hand side's derivative wherever the softer pocket and land contacts do not
+/// enter: every entry of a ball's rows over its own and the ring's columns, and the ring's
+/// rows, agree with central differences (steps 0.1 nm, 10 um/s, 2.5e-3 rad/s) to 1e-3 of the
+/// largest entry of the row, except the rows of balls touching their pocket (left out: the
+/// pocket's part is the explicit stages'); the ring's rows to 5 %, as the cage's land, which
+/// the inner ring guides, adds its (explicit) stiffness to them (measured: 3 %).
+#[test]
+fn the_fast_paths_jacobian_is_the_race_contacts_derivative() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/reference.toml");
+    let model = Model::from_loaded(&load(&path, &[]).unwrap());
+    let setup = Setup::new(&model, &model.operating).unwrap();
+    let length = RunLength {
+        revolutions: 3.0,
+        transient_revolutions: 0.0,
+        samples_per_revolution: 4,
+    };
+    let (_, state) = dynamics::run(
+        &model,
+        &setup,
+        &setup.start,
+        &length,
+        &mut MemorySink::default(),
+    )
+    .unwrap();
+    let coordinates = BallCoordinates::Cylindrical;
+    let mut eq = Equations::in_coordinates(&setup.params, &state, coordinates);
+    let n = eq.dimension();
+    let mut y = vec![0.0; n];
+    state.pack_in(coordinates, &mut y);
+    let t = state.time;
+    let structure = eq.jacobian_structure();
+    assert_eq!(structure.blocks.len(), 12);
+    assert_eq!(
+        structure.border.len(),
+        6,
+        "the reference holds the ring's tilt"
+    );
+    let mut w = Jacobian::new(structure.clone());
+    eq.jacobian(t, &y, &mut w).unwrap();
+    // Whole-RHS central differences over every column of the structure.
+    let kinds = cagewear::dynamics::state::kinds_in(coordinates, 12);
+    let columns: Vec<usize> = structure
+        .blocks
+        .iter()
+        .flatten()
+        .chain(&structure.border)
+        .copied()
+        .collect();
+    let mut dense = vec![vec![0.0; n]; n];
+    let (mut fp, mut fm) = (vec![0.0; n], vec![0.0; n]);
+    for &col in &columns {
+        use cagewear::dynamics::state::Kind::*;
+        let step = match kinds[col] {
+            Position => 1e-10,
+            Velocity => 1e-5,
+            Angle => 5e-9,
+            AngularVelocity => 2.5e-3,
+            WornVolume => unreachable!(),
+        };
+        let (mut yp, mut ym) = (y.clone(), y.clone());
+        yp[col] += step;
+        ym[col] -= step;
+        eq.derivative(t, &yp, &mut fp).unwrap();
+        eq.derivative(t, &ym, &mut fm).unwrap();
+        for r in 0..n {
+            dense[r][col] = (fp[r] - fm[r]) / (2.0 * step);
+        }
+    }
+    eq.derivative(t, &y, &mut fp).unwrap();
+    let on_pocket: Vec<bool> = eq.contacts.iter().map(|c| c.pocket.load > 0.0).collect();
+    let rb = structure.border.len();
+    let mut checked_rows = 0;
+    let mut worst = 0.0_f64;
+    for (j, comps) in structure.blocks.iter().enumerate() {
+        let m = comps.len();
+        let (b, c) = (w.block(j).to_vec(), w.block_border(j).to_vec());
+        for (r, &row) in comps.iter().enumerate() {
+            let ours: Vec<f64> = (0..m)
+                .map(|k| b[r * m + k])
+                .chain((0..rb).map(|k| c[r * rb + k]))
+                .collect();
+            let theirs: Vec<f64> = comps
+                .iter()
+                .chain(&structure.border)
+                .map(|&col| dense[row][col])
+                .collect();
+            let scale = theirs.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
+            if scale == 0.0 || on_pocket[j] {
+                continue;
+            }
+            for (a, e) in ours.iter().zip(&theirs) {
+                let d = (a - e).abs() / scale;
+                worst = worst.max(d);
+                assert!(
+                    d < 1e-3,
+                    "ball {j} row {r}: W {a:e}, right-hand side {e:e} (row scale {scale:e})"
+                );
+            }
+            checked_rows += 1;
+        }
+    }
+    let r_matrix = w.border().to_vec();
+    for (r, &row) in structure.border.iter().enumerate() {
+        let scale = structure
+            .border
+            .iter()
+            .fold(0.0_f64, |a, &col| a.max(dense[row][col].abs()));
+        for (k, &col) in structure.border.iter().enumerate() {
+            let d = (r_matrix[r * rb + k] - dense[row][col]).abs() / scale.max(1e-300);
+            assert!(
+                d < 5e-2,
+                "ring row {r} col {k}: W {:e}, RHS {:e}",
+                r_matrix[r * rb + k],
+                dense[row][col]
+            );
+        }
+    }
+    println!(
+        "{checked_rows} ball rows checked (balls on their pockets: {}), worst relative difference {worst:.2e}",
+        on_pocket.iter().filter(|&&p| p).count()
+    );
+    assert!(
+        checked_rows >= 9 * 6,
+        "too few balls off their pockets to check"
+    );
+}
