@@ -6,7 +6,10 @@
 //! evaluations per second, shaft revolutions per wall-second, steps per revolution, the
 //! largest relative change of any per-ball mean when every tolerance is tightened tenfold, and
 //! where the right-hand side's time goes (the balls' contacts against the cage's), with the
-//! pockets as made and with every pocket the worn fixture `meshes/reference/worn-pocket.obj`.
+//! pockets as made and with every pocket the worn fixture `meshes/reference/worn-pocket.obj`;
+//! then the resolved path (DOPRI5) and the fast path (ROS34PW2) side by side, new and worn,
+//! and the fast path's accuracy guard against the resolved one (`-- 200` for the issue's
+//! 200-revolution guard).
 
 mod common;
 
@@ -145,6 +148,57 @@ fn main() {
         worn_report.shaft_revolutions / worn_wall
     );
     cost_shares("every pocket worn", &worn_pockets, shares_revolutions);
+
+    side_by_side(revolutions, &worn_pockets);
+    guard(revolutions);
+}
+
+/// The resolved path (DOPRI5, Cartesian balls) and the fast path (ROS34PW2, cylindrical
+/// balls), pockets as made and every pocket worn, one thread each in turn.
+fn side_by_side(revolutions: f64, worn_pockets: &[String]) {
+    println!("side by side, {revolutions} revolutions, one thread (summary statistics only):");
+    println!(
+        "  {:10} {:8} {:>8} {:>10} {:>10} {:>12}",
+        "path", "pockets", "rev/s", "steps/rev", "RHS/rev", "Jacobians/rev"
+    );
+    for (method, path) in [("dopri5", "resolved"), ("ros34pw2", "fast")] {
+        for (pockets, extra) in [("new", &[][..]), ("worn", worn_pockets)] {
+            let mut overrides = vec![format!("integrator.method=\"{method}\"")];
+            overrides.extend(extra.iter().cloned());
+            let (_, report, wall) = run(&overrides, revolutions);
+            let (s, n) = (&report.integrator, report.shaft_revolutions);
+            println!(
+                "  {path:10} {pockets:8} {:8.1} {:10.0} {:10.0} {:12.1}",
+                n / wall,
+                s.steps as f64 / n,
+                s.rhs_evaluations as f64 / n,
+                s.jacobian_evaluations as f64 / n
+            );
+        }
+    }
+}
+
+/// The accuracy guard over `revolutions`: the fast path's summary against the resolved one's,
+/// every standard observer on ([`cagewear::observed::accuracy_guard`]).
+fn guard(revolutions: f64) {
+    let summary = |overrides: &[String]| {
+        let model = common::reference(overrides);
+        let setup = Setup::new(&model, &model.operating).expect("setup");
+        let observed = cagewear::observed::run_observed(
+            &model,
+            &setup,
+            &setup.start,
+            revolutions,
+            &mut cagewear::dynamics::observe::Fanout { sinks: vec![] },
+        );
+        observed.outcome.as_ref().expect("run");
+        cagewear::observed::dynamics_summary::DynamicsSummary::new(&model, &setup, &observed, 0.0)
+    };
+    let resolved = summary(&[]);
+    let fast = summary(&["integrator.method=\"ros34pw2\"".to_string()]);
+    let checks = cagewear::observed::accuracy_guard::compare(&fast, &resolved);
+    println!("accuracy guard, fast against resolved, {revolutions} revolutions:");
+    print!("{}", cagewear::observed::accuracy_guard::report(&checks));
 }
 
 /// The equations, recording the argument of every right-hand-side call from `from` on (to

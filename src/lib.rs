@@ -39,9 +39,9 @@
 //! | geometry | [`geometry`] | cage meshes: generation, OBJ, validation, growth to speed (`at_speed`), the pocket query (`queries/`, the only code that names parry3d), the land's face search (`land_faces`), azimuth sectors |
 //! | interfaces | [`interfaces`] | one module per contact interface (`ball_race`, `ball_pocket`, `cage_land`): contact geometry -> law -> forces, moments, power, wear severity; the shared kinematics (`motion`) |
 //! | start | [`quasi_static`] | Jones-Harris equilibrium of balls and inner ring, the fast loop's starting state |
-//! | fast loop | [`dynamics`] | the state (`state`), the right-hand side stage by stage (`equations`), the integrator, the run loop, and what it hands its observers (`observe`) |
+//! | fast loop | [`dynamics`] | the state (`state`, with the balls' Cartesian or cylindrical coordinates), the right-hand side stage by stage and its Jacobian blocks (`equations`), the integrators (`integrator/`: the explicit pairs, the linearly implicit fast path in `integrator/rosenbrock.rs`), the run loop, and what it hands its observers (`observe`) |
 //! | observers | [`wear`], [`stability`] | time-averaged wear rates and their convergence (`wear::rates`), wear maps on the meshes (`wear::map`); the cage's stability metrics, regime and verdict (`stability::regime`), and its force balance in the whirl's frame with the pocket forces' and orbital speeds' patterns round the load (`stability::force_balance`) |
-//! | a run | [`observed`] | a fast-loop run with every standard observer (`run_observed`), the summary statistics, the typed `summary.json` of `dynamics` |
+//! | a run | [`observed`] | a fast-loop run with every standard observer (`run_observed`), the summary statistics, the typed `summary.json` of `dynamics`, the fast path's accuracy guard against the resolved model (`accuracy_guard`) |
 //! | slow loop | [`cosim`] | wear epochs over the duty cycle (segments in order, or each evaluated every epoch and their wear averaged over the cycle: `cosim/runs.rs` runs an epoch's fast loops, side by side on rayon's threads), material removal, clearances, life and each criterion's crossing (`cosim/life.rs`), instability onset, checkpoints |
 //! | writers | [`output`] | `run.mcap`, `run.rrd`, PNG plots, progress bars: they only read the records |
 //! | sweeps | [`sweep`] | the sweep file, cases and replicate seeds, the records of a sweep's folder, the results tables and intervals, the sweep's plots (through `output`'s writers) |
@@ -67,8 +67,11 @@
 //!   `scenario/schema.rs` (`WearLaw`).
 //! - **an output channel**: `output/frames.rs` (the message types, one per channel), then the
 //!   writer (`output/mcap.rs`, `output/rerun.rs`, `output/plots.rs`).
-//! - **an integrator**: `dynamics/integrator.rs` (`Method`, its Butcher table), selected by
-//!   `integrator.method` in the scenario (`dynamics::integrator_settings`).
+//! - **an integrator**: `dynamics/integrator/mod.rs` (`Method`, its Butcher table; the
+//!   Rosenbrock-W method and its bordered block solve in `integrator/rosenbrock.rs`), selected
+//!   by `integrator.method` in the scenario (`dynamics::integrator_settings`; the coordinates of
+//!   the balls each method integrates in, `dynamics::ball_coordinates`). The Jacobian blocks the
+//!   linearly implicit method uses are `Equations::jacobian` in `dynamics/equations.rs`.
 //! - **a stage of the right-hand side**: `dynamics/equations.rs`; the state's packing in
 //!   `dynamics/state.rs` (`Layout`, the only place that knows the offsets).
 //!

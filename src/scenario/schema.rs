@@ -404,7 +404,11 @@ pub enum IntegratorMethod {
     Rkf45,
     /// Dormand-Prince 5(4).
     Dopri5,
-    /// Rosenbrock-W ROS34PW2, linearly implicit in each ball's race contacts.
+    /// The fast path: Rang & Angermann's Rosenbrock-W ROS34PW2 (order 3, L-stable), linearly
+    /// implicit in each ball's race contacts and the inner ring, the balls in cylindrical
+    /// coordinates: it damps the balls' unresolved contact vibration instead of resolving it
+    /// (`src/dynamics/integrator/rosenbrock.rs`; its accuracy guard against DOPRI5 in
+    /// `tests/fast_path.rs` and `cargo bench --bench fast_loop`).
     Ros34pw2,
 }
 
