@@ -8,7 +8,11 @@
 //!   axes of the orbit's scatter (1 a circle or a steady point, 0 a line).
 //! - **Pocket collisions**: a collision starts when a pocket that carried no load carries one
 //!   at the end of an accepted integration step (every step, not only samples, so short impacts
-//!   count); count per revolution, peak force and mean force while in contact.
+//!   count); count per revolution, peak force and mean force while in contact. The mean is
+//!   over the time in contact (each step's end-of-step force weighted by the step), not over
+//!   steps: an adaptive integrator takes its shortest steps in the impacts, so a mean over
+//!   steps reads the integrator's step pattern (DOPRI5's and ROS34PW2's differed by 2x on the
+//!   same dynamics) as much as the cage's.
 //! - **Land contact fraction**: the share of time the land carries load.
 //!
 //! - **Collision growth**: the largest pocket force of each shaft revolution, the mean of the
@@ -53,7 +57,9 @@ pub struct StabilitySink {
     in_contact: Vec<bool>,
     collisions: u64,
     peak_pocket_force: f64,
-    pocket_force_in_contact: Running,
+    /// Sum over pockets in contact of force x step, N s, and of the steps, s.
+    pocket_impulse: f64,
+    pocket_contact_time: f64,
     land_time: f64,
     observed_time: f64,
     land_force: Running,
@@ -82,7 +88,7 @@ pub struct Stability {
     pub pocket_collisions_per_revolution: f64,
     /// Largest pocket force, N.
     pub pocket_force_peak_n: f64,
-    /// Mean pocket force while in contact, N.
+    /// Mean pocket force over the time in contact, N.
     pub pocket_force_mean_n: f64,
     /// Share of the time the land carries load.
     pub land_contact_fraction: f64,
@@ -127,7 +133,8 @@ impl StabilitySink {
             in_contact: vec![false; pockets],
             collisions: 0,
             peak_pocket_force: 0.0,
-            pocket_force_in_contact: Running::default(),
+            pocket_impulse: 0.0,
+            pocket_contact_time: 0.0,
             land_time: 0.0,
             observed_time: 0.0,
             land_force: Running::default(),
@@ -192,7 +199,11 @@ impl StabilitySink {
                 0.0
             },
             pocket_force_peak_n: self.peak_pocket_force,
-            pocket_force_mean_n: self.pocket_force_in_contact.mean(),
+            pocket_force_mean_n: if self.pocket_contact_time > 0.0 {
+                self.pocket_impulse / self.pocket_contact_time
+            } else {
+                0.0
+            },
             land_contact_fraction,
             land_force_mean_n: self.land_force.mean(),
             land_force_std_n: self.land_force.std(),
@@ -244,7 +255,8 @@ impl Sink for StabilitySink {
             }
             if touching {
                 self.peak_pocket_force = self.peak_pocket_force.max(load);
-                self.pocket_force_in_contact.push(load);
+                self.pocket_impulse += load * event.step;
+                self.pocket_contact_time += event.step;
                 let revolution =
                     ((event.time - self.transient_end) / self.revolution_time) as usize;
                 if self.revolution_peaks.len() <= revolution {
@@ -322,6 +334,44 @@ mod tests {
             });
         }
         sink.stability()
+    }
+
+    /// Reference: the time mean by hand. A pocket in contact for a step of 1 us at 10 N and
+    /// one of 3 us at 30 N, then released: one collision, peak 30 N, mean force in contact
+    /// (10 x 1 + 30 x 3) / 4 = 25 N (a mean over the two steps would say 20 N). Exact to
+    /// 1e-12.
+    #[test]
+    fn the_mean_pocket_force_is_over_the_time_in_contact() {
+        let thresholds = Thresholds {
+            spread_limit: 0.25,
+            collision_growth_limit: 3.0,
+        };
+        let mut sink = StabilitySink::new(1, 0.0, 1e-3, thresholds, CLEARANCE, SHAFT_SPEED);
+        let state = State::at_rest(1);
+        let mut t = 0.0;
+        for (load, step) in [(10.0, 1e-6), (30.0, 3e-6), (0.0, 1e-6)] {
+            t += step;
+            let pockets = [PocketOutput {
+                load,
+                ..PocketOutput::default()
+            }];
+            sink.accepted_step(&StepEvent {
+                time: t,
+                step,
+                pockets: &pockets,
+                land: &LandOutput::default(),
+                land_faces: &[],
+                state: &state,
+            });
+        }
+        let s = sink.stability();
+        assert_eq!(s.pocket_collisions, 1);
+        assert_eq!(s.pocket_force_peak_n, 30.0);
+        assert!(
+            (s.pocket_force_mean_n - 25.0).abs() < 1e-12,
+            "{}",
+            s.pocket_force_mean_n
+        );
     }
 
     fn circle(radius: f64, speed: f64) -> impl Fn(f64) -> [f64; 2] {
