@@ -1,7 +1,9 @@
 //! The command line: its arguments, one module a command (`cli/check.rs`, `quasi_static.rs`,
-//! `dynamics.rs`, `mesh.rs`, `run.rs`, `sweep.rs`), and what they share: printing, writing files, failures.
+//! `dynamics.rs`, `guard.rs`, `mesh.rs`, `run.rs`, `sweep.rs`), and what they share: printing,
+//! writing files, failures.
 //! Exit status: 0 done, 2 bad input (scenario or command line), 1 a run that failed
-//! numerically or could not write its output.
+//! numerically or could not write its output, 3 the fast path's accuracy guard fails
+//! (`guard`).
 
 use cagewear::scenario::LoadedScenario;
 use clap::{Args, Parser, Subcommand};
@@ -26,6 +28,7 @@ macro_rules! say_raw {
 // One module a command; declared after the macros, which they use.
 mod check;
 mod dynamics;
+mod guard;
 mod mesh;
 mod quasi_static;
 mod run;
@@ -76,6 +79,20 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
         /// Shaft revolutions to simulate (default: the scenario's run.revolutions).
+        #[arg(long)]
+        revolutions: Option<f64>,
+    },
+    /// The fast path (integrator.method = "ros34pw2") against the resolved model ("dopri5") at
+    /// the scenario's operating point, both run side by side: per-ball means, power, wear
+    /// rates and the cage's speed, whirl and land force within their tolerances; writes
+    /// DIR/guard.json. Exit status 3 when a check fails.
+    Guard {
+        #[command(flatten)]
+        input: ScenarioArgs,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+        /// Shaft revolutions each path simulates (default: the scenario's run.revolutions).
         #[arg(long)]
         revolutions: Option<f64>,
     },
@@ -134,6 +151,11 @@ pub fn run() -> i32 {
             out,
             revolutions,
         } => load(&input).and_then(|s| dynamics::dynamics(&s, &out, revolutions, cli.quiet, true)),
+        Command::Guard {
+            input,
+            out,
+            revolutions,
+        } => guard::guard(&input.scenario, &input.set, revolutions, &out),
         Command::Mesh { input, out } => load(&input).and_then(|s| mesh::mesh(&s, &out)),
         Command::Run { input, out, resume } => {
             load(&input).and_then(|s| run::run(&s, &out, resume, cli.quiet, true))

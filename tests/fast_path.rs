@@ -19,7 +19,7 @@ fn summary(overrides: &[&str], revolutions: f64) -> DynamicsSummary {
 
 /// Reference: the resolved model, DOPRI5 at the default tolerances, over the same 40
 /// revolutions (10 of transient) from the same quasi-static start. Tolerances are the guard's
-/// (per-ball means 1 %, ball/race power and ball and race wear 2 %, cage speed 0.5 %, whirl
+/// (per-ball means 1 %, ball/race power and the races' and the ball set's wear 2 %, cage speed 0.5 %, whirl
 /// ratio 2 %, land force 5 %); over 200 revolutions the fast path at these tolerances stays
 /// within 0.18 %, 0.003 %, 0.3 %, 0.01 %, 0.03 % and 0.7 % of them.
 #[test]
@@ -37,4 +37,66 @@ fn the_fast_path_keeps_the_resolved_answers() {
     );
     // The point of the fast path: fewer steps and far fewer right-hand sides.
     assert!(f.steps * 2 < r.steps && f.rhs_evaluations * 3 < r.rhs_evaluations);
+}
+
+/// `cagewear guard` on the reference: both paths side by side over 20 revolutions, exit 0 and
+/// `guard.json` saying it passes at the default tolerances; at tolerances a hundred times
+/// looser (both paths) the fast path's per-ball means move by far more than 1 % and the
+/// command says which checks fail and that the scenario should keep `dopri5`, exit status 3.
+#[test]
+fn the_guard_command_says_whether_the_fast_path_holds() {
+    let dir = std::env::temp_dir().join(format!("cagewear-guard-{}", std::process::id()));
+    let guard = |extra: &[String]| {
+        let mut cmd = std::process::Command::new(env!("CARGO_BIN_EXE_cagewear"));
+        cmd.arg("guard")
+            .arg(common::reference())
+            .args(["--revolutions", "20", "--out"])
+            .arg(&dir);
+        for s in extra {
+            cmd.args(["--set", s]);
+        }
+        cmd.output().unwrap()
+    };
+    let ok = guard(&[]);
+    assert_eq!(
+        ok.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&ok.stderr)
+    );
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("guard.json")).unwrap()).unwrap();
+    assert_eq!(json["passes"], true);
+    assert!(json["checks"].as_array().unwrap().len() >= 6);
+    let i = cagewear::scenario::Integrator::default();
+    let loose = [
+        format!(
+            "integrator.relative_tolerance={}",
+            100.0 * i.relative_tolerance
+        ),
+        format!(
+            "integrator.absolute_tolerance_position_m={}",
+            100.0 * i.absolute_tolerance_position_m
+        ),
+        format!(
+            "integrator.absolute_tolerance_velocity_m_s={}",
+            100.0 * i.absolute_tolerance_velocity_m_s
+        ),
+        format!(
+            "integrator.absolute_tolerance_angle_rad={}",
+            100.0 * i.absolute_tolerance_angle_rad
+        ),
+        format!(
+            "integrator.absolute_tolerance_angular_velocity_rad_s={}",
+            100.0 * i.absolute_tolerance_angular_velocity_rad_s
+        ),
+    ];
+    let failing = guard(&loose);
+    let stderr = String::from_utf8_lossy(&failing.stderr);
+    assert_eq!(failing.status.code(), Some(3), "{stderr}");
+    assert!(
+        stderr.contains("per-ball mean") && stderr.contains("dopri5"),
+        "{stderr}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -1,7 +1,7 @@
 //! The fast path's accuracy guard: a fast-loop summary against the fully resolved one of the
 //! same scenario, quantity by quantity, each against its tolerance (issue 15's): per-ball mean
 //! loads, contact angles, orbital and spin speeds and slip speeds within 1 %; ball/race power
-//! and the ball and race wear rates within 2 %; the cage's speed within 0.5 %, its whirl ratio
+//! and the wear rates of the races and of the ball set within 2 %; the cage's speed within 0.5 %, its whirl ratio
 //! within 2 % and its mean land force within 5 %. The pocket forces and pocket wear rates are
 //! the statistics of the cage's chaotic impacts: they are reported, and judged against the
 //! run-to-run spread of replicates by the benchmark, not here.
@@ -93,18 +93,31 @@ pub fn compare(fast: &DynamicsSummary, resolved: &DynamicsSummary) -> Vec<Check>
         )],
     );
     let (wf, wr) = (&fast.wear_rates_m3_s, &resolved.wear_rates_m3_s);
-    let mut race_and_balls = vec![
-        ("inner race".to_string(), wf.inner_race, wr.inner_race),
-        ("outer race".to_string(), wf.outer_race, wr.outer_race),
-    ];
-    race_and_balls.extend(
+    // The balls' wear as a set: each ball's own rate includes its wear at its pocket, which
+    // carries the impacts' scatter (reported below).
+    add(
+        "ball set and race wear rates",
+        Some(0.02),
+        vec![
+            ("inner race".to_string(), wf.inner_race, wr.inner_race),
+            ("outer race".to_string(), wf.outer_race, wr.outer_race),
+            (
+                "all balls".to_string(),
+                wf.balls.iter().sum(),
+                wr.balls.iter().sum(),
+            ),
+        ],
+    );
+    add(
+        "each ball's wear rate (races and pocket)",
+        None,
         wf.balls
             .iter()
             .zip(&wr.balls)
             .enumerate()
-            .map(|(j, (a, b))| (format!("ball {j}"), *a, *b)),
+            .map(|(j, (a, b))| (format!("ball {j}"), *a, *b))
+            .collect(),
     );
-    add("ball and race wear rates", Some(0.02), race_and_balls);
     let (cf, cr) = (&fast.cage.motion, &resolved.cage.motion);
     add(
         "cage speed",

@@ -475,7 +475,9 @@ impl Integrator {
         let max_step = self.settings.max_step;
         let mut h = self.h;
         let mut rejected = false;
+        let mut refresh_w;
         loop {
+            refresh_w = true;
             let remaining = t_end - t0;
             let landing = remaining <= (LANDING_STRETCH * h).min(max_step);
             // Between 1.01 h and 2 h left: two equal steps instead of h and a sliver.
@@ -541,6 +543,7 @@ impl Integrator {
                 }
                 Trial::Done { err, worst } => {
                     self.stats.rejected_steps += 1;
+                    refresh_w = self.jacobian.holds(worst);
                     if h_try <= min_step {
                         self.h = h_try.max(min_step);
                         return Err(IntegratorError::StepTooSmall {
@@ -564,9 +567,11 @@ impl Integrator {
             }
             rejected = true;
             self.h = h;
-            // A W-method stays of its order with a stale W, but a rejection may mean the
-            // stiffness has moved since: retry with W at the step's start.
-            if self.w_age > 0 {
+            // A W-method stays of its order with a stale W, but a rejection set by a component
+            // W holds may mean its stiffness has moved since: retry with W at the step's
+            // start. (One set by an explicit component, a pocket or the cage, would not
+            // change with W.)
+            if refresh_w && self.w_age > 0 {
                 self.w_valid = false;
                 self.ensure_jacobian(system, t0, y)?;
             }

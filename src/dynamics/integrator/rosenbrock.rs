@@ -93,6 +93,8 @@ pub struct Jacobian {
     /// Scratch: one block's values, the border's.
     scratch: Vec<f64>,
     border_scratch: Vec<f64>,
+    /// `in_structure[i]`: component `i` is in a block or the border.
+    in_structure: Vec<bool>,
 }
 
 impl Jacobian {
@@ -113,12 +115,23 @@ impl Jacobian {
             scale: 0.0,
             scratch: vec![0.0; longest],
             border_scratch: vec![0.0; r],
+            in_structure: {
+                let all = || structure.blocks.iter().flatten().chain(&structure.border);
+                let mut v = vec![false; all().max().map_or(0, |m| m + 1)];
+                all().for_each(|&i| v[i] = true);
+                v
+            },
             structure,
         }
     }
 
     pub fn structure(&self) -> &JacobianStructure {
         &self.structure
+    }
+
+    /// Whether component `i` is in a block or the border.
+    pub fn holds(&self, i: usize) -> bool {
+        self.in_structure.get(i).copied().unwrap_or(false)
     }
 
     /// `B_j`: block `j`'s rows, its own columns.

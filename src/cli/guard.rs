@@ -1,0 +1,104 @@
+//! `guard`: the fast path (`integrator.method = "ros34pw2"`) against the fully resolved model
+//! (`dopri5`) at the scenario's operating point, side by side on two threads, checked by
+//! [`cagewear::observed::accuracy_guard`]. Exit status 0 when every check holds, 3 when one
+//! fails (the scenario should then keep the resolved path).
+
+use super::{Failure, create_dir, write};
+use cagewear::dynamics::Setup;
+use cagewear::dynamics::observe::Fanout;
+use cagewear::model::Model;
+use cagewear::observed::accuracy_guard::{self, Check};
+use cagewear::observed::dynamics_summary::DynamicsSummary;
+use std::path::Path;
+
+/// What `guard.json` holds.
+#[derive(serde::Serialize)]
+struct GuardReport<'a> {
+    revolutions: f64,
+    passes: bool,
+    checks: &'a [Check],
+    fast: &'a DynamicsSummary,
+    resolved: &'a DynamicsSummary,
+}
+
+/// Runs both paths for `revolutions` (default: the scenario's `run.revolutions`), prints the
+/// checks, writes `out/guard.json`.
+pub fn guard(
+    scenario: &Path,
+    set: &[String],
+    revolutions: Option<f64>,
+    out: &Path,
+) -> Result<(), Failure> {
+    let load = |method: &str| {
+        let mut set = set.to_vec();
+        set.push(format!("integrator.method=\"{method}\""));
+        cagewear::sweep::load_scenario(scenario, &set).map_err(Failure::input)
+    };
+    let (fast, resolved) = (load("ros34pw2")?, load("dopri5")?);
+    let revolutions = super::dynamics::revolutions(&fast, revolutions)?;
+    create_dir(out)?;
+    let summary =
+        |loaded: &cagewear::scenario::LoadedScenario| -> Result<DynamicsSummary, Failure> {
+            let model = Model::from_loaded(loaded);
+            let setup = Setup::new(&model, &model.operating).map_err(Failure::run)?;
+            let wall = std::time::Instant::now();
+            let observed = cagewear::observed::run_observed(
+                &model,
+                &setup,
+                &setup.start,
+                revolutions,
+                &mut Fanout { sinks: vec![] },
+            );
+            if let Err(e) = &observed.outcome {
+                return Err(Failure::run(format!(
+                    "the {:?} run failed: {e}",
+                    model.integrator.method
+                )));
+            }
+            Ok(DynamicsSummary::new(
+                &model,
+                &setup,
+                &observed,
+                wall.elapsed().as_secs_f64(),
+            ))
+        };
+    let (fast, resolved) = rayon::join(|| summary(&fast), || summary(&resolved));
+    let (fast, resolved) = (fast?, resolved?);
+    let checks = accuracy_guard::compare(&fast, &resolved);
+    let passes = checks.iter().all(Check::passes);
+    let steps = |s: &DynamicsSummary| s.integrator.as_ref().map_or(0, |i| i.steps);
+    say!(
+        "accuracy guard over {revolutions} shaft revolutions: fast path (ros34pw2) {:.1} s, {} steps; resolved (dopri5) {:.1} s, {} steps",
+        fast.wall_time_s,
+        steps(&fast),
+        resolved.wall_time_s,
+        steps(&resolved)
+    );
+    say_raw!("{}", accuracy_guard::report(&checks));
+    let report = GuardReport {
+        revolutions,
+        passes,
+        checks: &checks,
+        fast: &fast,
+        resolved: &resolved,
+    };
+    let text = serde_json::to_string_pretty(&report).map_err(|e| Failure::run(e.to_string()))?;
+    write(&out.join("guard.json"), &text)?;
+    if passes {
+        say!("the fast path keeps the resolved answers for this scenario");
+        Ok(())
+    } else {
+        let failed: Vec<&str> = checks
+            .iter()
+            .filter(|c| !c.passes())
+            .map(|c| c.quantity)
+            .collect();
+        Err(Failure {
+            message: format!(
+                "the fast path's guard fails for this scenario ({}): keep integrator.method = \"dopri5\"",
+                failed.join(", ")
+            ),
+            status: 3,
+        })
+    }
+}
