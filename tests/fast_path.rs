@@ -19,9 +19,9 @@ fn summary(overrides: &[&str], revolutions: f64) -> DynamicsSummary {
 
 /// Reference: the resolved model, DOPRI5 at the default tolerances, over the same 40
 /// revolutions (10 of transient) from the same quasi-static start. Tolerances are the guard's
-/// (per-ball means 1 %, ball/race power and the races' and the ball set's wear 2 %, cage speed 0.5 %, whirl
-/// ratio 2 %, land force 5 %); over 200 revolutions the fast path at these tolerances stays
-/// within 0.18 %, 0.003 %, 0.3 %, 0.01 %, 0.03 % and 0.7 % of them.
+/// (per-ball means 1 %, ball/race power and the races' and the ball set's wear 2 %, cage
+/// speed 0.5 %, whirl ratio 2 %, land force 5 %); measured here 0.26 %, 0.05 %, 0.8 %,
+/// 0.001 %, 0.02 %, 1.9 %.
 #[test]
 fn the_fast_path_keeps_the_resolved_answers() {
     let resolved = summary(&[], 40.0);
