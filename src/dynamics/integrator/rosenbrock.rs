@@ -321,16 +321,23 @@ fn lu_factor(a: &mut [f64], m: usize, pivots: &mut [usize]) -> bool {
 
 /// Solves `A x = b` in place with the factors of [`lu_factor`].
 fn lu_solve(lu: &[f64], m: usize, pivots: &[usize], b: &mut [f64]) {
-    for k in 0..m {
-        b.swap(k, pivots[k]);
+    let (lu, b) = (&lu[..m * m], &mut b[..m]);
+    for (k, &p) in pivots[..m].iter().enumerate() {
+        b.swap(k, p);
     }
     for i in 1..m {
-        let s: f64 = (0..i).map(|c| lu[i * m + c] * b[c]).sum();
+        let row = &lu[i * m..i * m + i];
+        let s: f64 = row.iter().zip(&b[..i]).map(|(l, x)| l * x).sum();
         b[i] -= s;
     }
     for i in (0..m).rev() {
-        let s: f64 = (i + 1..m).map(|c| lu[i * m + c] * b[c]).sum();
-        b[i] = (b[i] - s) / lu[i * m + i];
+        let row = &lu[i * m..(i + 1) * m];
+        let s: f64 = row[i + 1..]
+            .iter()
+            .zip(&b[i + 1..])
+            .map(|(u, x)| u * x)
+            .sum();
+        b[i] = (b[i] - s) / row[i];
     }
 }
 
