@@ -1,5 +1,9 @@
-//! Adaptive embedded Runge-Kutta integrator for the fast loop: Fehlberg 4(5) and
-//! Dormand-Prince 5(4), behind our own small interface.
+//! Adaptive embedded Runge-Kutta integrators for the fast loop: Fehlberg 4(5) and
+//! Dormand-Prince 5(4), explicit, and the linearly implicit Rosenbrock-W method ROS34PW2 of
+//! the fast path ([`rosenbrock`]: its tableau, the Jacobian's bordered block structure and
+//! solve, its trial step), behind our own small interface. The step-size control, the error
+//! norm and the landing on `t_end` below are common to all three; ROS34PW2's controller uses
+//! the exponents of its order-3 estimate ([`Method::Ros34pw2`]).
 //!
 //! Written here rather than taken from a crate because the fast loop needs per-component
 //! absolute tolerances (positions in m, velocities in m/s, angles in rad, rates in rad/s live in
@@ -9,7 +13,7 @@
 //!
 //! # Methods
 //!
-//! Both methods are explicit, embedded pairs of orders 5 and 4 and both propagate the
+//! The two explicit methods are, embedded pairs of orders 5 and 4 and both propagate the
 //! **5th-order** solution (local extrapolation); the 4th-order companion serves only for the
 //! error estimate, so the estimate `e = y5 - y4` is that of the 4th-order solution, `O(h^5)`,
 //! and is pessimistic for the solution actually kept.
