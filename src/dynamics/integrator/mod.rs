@@ -13,7 +13,7 @@
 //!
 //! # Methods
 //!
-//! The two explicit methods are, embedded pairs of orders 5 and 4 and both propagate the
+//! The two explicit methods are embedded pairs of orders 5 and 4 and both propagate the
 //! **5th-order** solution (local extrapolation); the 4th-order companion serves only for the
 //! error estimate, so the estimate `e = y5 - y4` is that of the 4th-order solution, `O(h^5)`,
 //! and is pessimistic for the solution actually kept.
