@@ -19,14 +19,19 @@
 //!    `I_d t_y'' = M_y - I_p Omega t_z'`, `I_d t_z'' = M_z + I_p Omega t_y'` (the linearised
 //!    Euler equations of a spinning axisymmetric rotor).
 //!
+//! For the fast path's linearly implicit integrator, [`Equations`] also gives the Jacobian of
+//! the stiff part (`jacobian_structure`, `jacobian`): each ball's race contacts over its
+//! centre, velocity and angular velocity, bordered by the inner ring, by forward differences;
+//! and it can hold the balls' centres in cylindrical coordinates
+//! ([`Equations::in_coordinates`], [`BallCoordinates`]).
+//!
 //! The derivative is written through [`super::state::Layout`] and the body/ring packers, never
 //! by raw offsets. The last evaluation's contact outputs stay in [`Equations::contacts`] for the
 //! sinks.
 
 use super::integrator::{Jacobian, JacobianStructure};
-use super::state::Ball;
 use super::state::{
-    self, BallCoordinates, Cage, InnerRing, Layout, State, Wear, put_body, put_ring,
+    self, Ball, BallCoordinates, Cage, InnerRing, Layout, State, Wear, put_body, put_ring,
 };
 use crate::contact::wear_law::{Law, Wearing};
 use crate::contact::winkler;
@@ -562,6 +567,7 @@ impl super::integrator::OdeSystem for Equations<'_> {
 /// A ball's components in its chunk whose Jacobian block the linearly implicit integrator
 /// uses: centre, velocity, angular velocity (its orientation does not enter any force).
 const BALL_STIFF_COMPONENTS: [usize; 9] = [0, 1, 2, 3, 4, 5, 10, 11, 12];
+const _: () = assert!(BALL_STIFF_COMPONENTS[6] == super::state::body::ANGULAR_VELOCITY.start);
 
 /// The ring's components in the border: position and velocity, and tilt and tilt rate when
 /// the tilt is free (its first `ring_border_len` numbers, in `ring::` order).
