@@ -184,15 +184,8 @@ fn guard(revolutions: f64) {
     let summary = |overrides: &[String]| {
         let model = common::reference(overrides);
         let setup = Setup::new(&model, &model.operating).expect("setup");
-        let observed = cagewear::observed::run_observed(
-            &model,
-            &setup,
-            &setup.start,
-            revolutions,
-            &mut cagewear::dynamics::observe::Fanout { sinks: vec![] },
-        );
-        observed.outcome.as_ref().expect("run");
-        cagewear::observed::dynamics_summary::DynamicsSummary::new(&model, &setup, &observed, 0.0)
+        cagewear::observed::dynamics_summary::DynamicsSummary::of_run(&model, &setup, revolutions)
+            .expect("run")
     };
     let resolved = summary(&[]);
     let fast = summary(&["integrator.method=\"ros34pw2\"".to_string()]);

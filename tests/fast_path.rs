@@ -12,9 +12,8 @@ use cagewear::observed::dynamics_summary::DynamicsSummary;
 fn summary(overrides: &[&str], revolutions: f64) -> DynamicsSummary {
     let m = common::model(overrides);
     let setup = cagewear::dynamics::Setup::new(&m, &m.operating).unwrap();
-    let observed = common::observe(overrides, revolutions);
-    assert!(observed.outcome.is_ok(), "{overrides:?}: the run failed");
-    DynamicsSummary::new(&m, &setup, &observed, 0.0)
+    DynamicsSummary::of_run(&m, &setup, revolutions)
+        .unwrap_or_else(|e| panic!("{overrides:?}: the run failed: {e}"))
 }
 
 /// Reference: the resolved model, DOPRI5 at the default tolerances, over the same 40

@@ -5,7 +5,6 @@
 
 use super::{Failure, create_dir, write};
 use cagewear::dynamics::Setup;
-use cagewear::dynamics::observe::Fanout;
 use cagewear::model::Model;
 use cagewear::observed::accuracy_guard::{self, Check};
 use cagewear::observed::dynamics_summary::DynamicsSummary;
@@ -41,26 +40,9 @@ pub fn guard(
         |loaded: &cagewear::scenario::LoadedScenario| -> Result<DynamicsSummary, Failure> {
             let model = Model::from_loaded(loaded);
             let setup = Setup::new(&model, &model.operating).map_err(Failure::run)?;
-            let wall = std::time::Instant::now();
-            let observed = cagewear::observed::run_observed(
-                &model,
-                &setup,
-                &setup.start,
-                revolutions,
-                &mut Fanout { sinks: vec![] },
-            );
-            if let Err(e) = &observed.outcome {
-                return Err(Failure::run(format!(
-                    "the {:?} run failed: {e}",
-                    model.integrator.method
-                )));
-            }
-            Ok(DynamicsSummary::new(
-                &model,
-                &setup,
-                &observed,
-                wall.elapsed().as_secs_f64(),
-            ))
+            DynamicsSummary::of_run(&model, &setup, revolutions).map_err(|e| {
+                Failure::run(format!("the {:?} run failed: {e}", model.integrator.method))
+            })
         };
     let (fast, resolved) = rayon::join(|| summary(&fast), || summary(&resolved));
     let (fast, resolved) = (fast?, resolved?);

@@ -5,7 +5,8 @@
 //! [`run_observed`]: crate::observed::run_observed
 
 use crate::dynamics::integrator::Method;
-use crate::dynamics::{RunReport, Setup};
+use crate::dynamics::observe::Fanout;
+use crate::dynamics::{DynamicsError, RunReport, Setup};
 use crate::model::Model;
 use crate::observed::Observed;
 use crate::observed::summary::{BallSummary, PowerSummary};
@@ -113,6 +114,22 @@ pub struct CageSummary {
 }
 
 impl DynamicsSummary {
+    /// The fast loop of `model` at `setup`'s operating point from its quasi-static start for
+    /// `revolutions`, every standard observer on and nothing recorded: its summary (its wall
+    /// time measured), or the failure.
+    pub fn of_run(model: &Model, setup: &Setup, revolutions: f64) -> Result<Self, DynamicsError> {
+        let wall = std::time::Instant::now();
+        let observed = super::run_observed(
+            model,
+            setup,
+            &setup.start,
+            revolutions,
+            &mut Fanout { sinks: vec![] },
+        );
+        let summary = Self::new(model, setup, &observed, wall.elapsed().as_secs_f64());
+        observed.outcome.map(|_| summary)
+    }
+
     /// The summary of `observed`, a run of `model` from `setup` that took `wall_time_s`.
     pub fn new(model: &Model, setup: &Setup, observed: &Observed, wall_time_s: f64) -> Self {
         let report: Option<&RunReport> = observed.outcome.as_ref().ok().map(|(r, _)| r);
