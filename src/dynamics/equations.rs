@@ -556,10 +556,20 @@ impl super::integrator::OdeSystem for Equations<'_> {
                 std::array::from_fn(|c| chunk[BALL_STIFF_COMPONENTS[c]])
             })
             .collect();
-        for (j, g) in stiff.iter().enumerate() {
-            ball_race_jacobian(p, self.coordinates, g, &motions, j, w);
-        }
-        ring_columns(p, self.coordinates, &self.scratch, &stiff, &motions, w);
+        let base: Vec<(ContactOutput, ContactOutput)> = stiff
+            .iter()
+            .enumerate()
+            .map(|(j, g)| ball_race_jacobian(p, self.coordinates, g, &motions, j, w))
+            .collect();
+        ring_columns(
+            p,
+            self.coordinates,
+            &self.scratch,
+            &stiff,
+            &base,
+            &motions,
+            w,
+        );
         Ok(())
     }
 }
@@ -661,7 +671,8 @@ fn ring_rates(p: &Params, c: &ContactOutput, ball: &Vector3<f64>, ring: &RaceMot
 /// Ball `j`'s block `B_j` (9 x 9, over its stiff components `g`) and the ring's rows over
 /// its columns `D_j`: the rates of `g` under the race contacts ([`stiff_rates`], the
 /// kinematic rows and the polar terms included) and the inner contact's reaction on the
-/// ring, by forward differences in each of the nine components.
+/// ring, by forward differences in each of the nine components. Returns the ball's
+/// undisturbed inner and outer contacts (the ring's columns difference against them).
 fn ball_race_jacobian(
     p: &Params,
     coordinates: BallCoordinates,
@@ -669,7 +680,7 @@ fn ball_race_jacobian(
     motions: &Motions,
     j: usize,
     w: &mut Jacobian,
-) {
+) -> (ContactOutput, ContactOutput) {
     let m = BALL_STIFF_COMPONENTS.len();
     let rb = ring_border_len(p);
     let (inner, outer) = (&motions.inner, &motions.outer);
@@ -681,16 +692,17 @@ fn ball_race_jacobian(
         (
             stiff_rates(p, coordinates, g, &force, &moment),
             ring_rates(p, &ci, &motion.position, inner),
+            (ci, co),
         )
     };
-    let (rates0, ring0) = rates_and_ring(g);
+    let (rates0, ring0, contacts0) = rates_and_ring(g);
     let steps = stiff_steps(p, coordinates, g);
     let mut ring_rows = [[0.0; 9]; 10];
     let block = w.block(j);
     for c in 0..m {
         let mut moved = *g;
         moved[c] += steps[c];
-        let (rates, ring) = rates_and_ring(&moved);
+        let (rates, ring, _) = rates_and_ring(&moved);
         for r in 0..m {
             block[r * m + c] = (rates[r] - rates0[r]) / steps[c];
         }
@@ -702,10 +714,12 @@ fn ball_race_jacobian(
     for (row, values) in ring_rows.iter().take(rb).enumerate() {
         d[row * m..(row + 1) * m].copy_from_slice(values);
     }
+    contacts0
 }
 
 /// The ring's columns: every ball's rows over them `C_j` and the ring's own `R`, by forward
-/// differences of the inner contacts in each of the ring's border components, plus the exact
+/// differences of the inner contacts (against each ball's undisturbed contacts `base`) in
+/// each of the ring's border components, plus the exact
 /// `d(position)/dt = velocity`, `d(tilt)/dt = tilt rate` and the gyroscopic terms
 /// `-/+ I_p Omega / I_d` of the tilt rates.
 fn ring_columns(
@@ -713,20 +727,12 @@ fn ring_columns(
     coordinates: BallCoordinates,
     state: &State,
     stiff: &[[f64; 9]],
+    base: &[(ContactOutput, ContactOutput)],
     motions: &Motions,
     w: &mut Jacobian,
 ) {
     let rb = ring_border_len(p);
     let m = BALL_STIFF_COMPONENTS.len();
-    let base: Vec<(BallMotion, ContactOutput, ContactOutput)> = state
-        .balls
-        .iter()
-        .map(|b| {
-            let motion = ball_motion(b);
-            let (ci, co) = race_contacts_of(p, &motion, &motions.inner, &motions.outer);
-            (motion, ci, co)
-        })
-        .collect();
     let mut r_matrix = [[0.0; 10]; 10];
     for k in 0..rb {
         let mut ring = state.inner_ring.clone();
@@ -749,9 +755,10 @@ fn ring_columns(
             }
         };
         let inner = p.inner_ring_motion(&ring);
-        for (j, ((motion, ci0, co), g)) in base.iter().zip(stiff).enumerate() {
-            let ci =
-                ball_race::contact(motion, &inner, &p.inner_groove, &p.contact).unwrap_or_default();
+        for (j, ((ball, (ci0, co)), g)) in state.balls.iter().zip(base).zip(stiff).enumerate() {
+            let motion = ball_motion(ball);
+            let ci = ball_race::contact(&motion, &inner, &p.inner_groove, &p.contact)
+                .unwrap_or_default();
             let rates = |c: &ContactOutput| {
                 let force = c.force_on_ball + co.force_on_ball;
                 let moment = c.moment_on_ball + co.moment_on_ball;
@@ -843,11 +850,7 @@ fn ball_race_contacts(
                 z: pos.z,
             });
         }
-        let motion = ball_motion(ball);
-        let ci = ball_race::contact(&motion, &motions.inner, &p.inner_groove, &p.contact)
-            .unwrap_or_default();
-        let co = ball_race::contact(&motion, &motions.outer, &p.outer_groove, &p.contact)
-            .unwrap_or_default();
+        let (ci, co) = race_contacts_of(p, &ball_motion(ball), &motions.inner, &motions.outer);
         for (c, race) in [(&ci, "inner"), (&co, "outer")] {
             if c.approach > p.approach_limit {
                 return Err(RhsError::BallLeftGroove {

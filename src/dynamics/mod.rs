@@ -272,7 +272,8 @@ fn wrap_azimuths(y: &mut [f64], balls: usize) -> bool {
     let layout = Layout::new(balls);
     let mut changed = false;
     for j in 0..balls {
-        let psi = &mut y[layout.ball(j).start + 2];
+        // The azimuth is the third of the centre's cylindrical coordinates (x, r, psi).
+        let psi = &mut y[layout.ball(j).start + state::body::POSITION.start + 2];
         if psi.abs() > std::f64::consts::PI {
             *psi -= std::f64::consts::TAU * (*psi / std::f64::consts::TAU).round();
             changed = true;
