@@ -51,6 +51,7 @@ fn main() {
         .expect("recorder");
         recorder.begin_run(RunInfo {
             epoch: 0,
+            segment: None,
             transient_end: model.run.transient_revolutions * shaft_period(&setup),
             period: shaft_period(&setup),
             land_clearance_radial: 0.5 * setup.land_clearance,
@@ -59,7 +60,7 @@ fn main() {
         let observed = run_observed(&model, &setup, &setup.start, revolutions, &mut recorder);
         let report = observed.outcome.expect("run").0;
         recorder.end_run(report.simulated_time_s).expect("end");
-        recorder.finish(&[], None).expect("finish");
+        recorder.finish(None).expect("finish");
         start.elapsed().as_secs_f64()
     };
     // Alternate, and keep each one's best of two (the machine's noise is one-sided).

@@ -75,6 +75,22 @@
 //! the deeper is kept (which includes the two halves returning the same point within
 //! [`SAME_POINT_DISTANCE`]).
 //!
+//! **Contact normal.** The contact's depth is the nearest point's (`radius - distance`), but its
+//! normal is not the nearest facet's: a ball nearly conforming to its wall has its centre near
+//! the wall's centre of curvature (0.125 mm from it in the new reference pocket, micrometres in
+//! a conforming scar), so the facet nearest it changes at small moves of the centre, and with
+//! it the nearest facet's normal, by a whole facet angle (3.75 degrees in the 96-facet
+//! pocket; more on a worn mesh's irregular facets): a jump of the force's direction that the
+//! integrator must resolve at every crossing, and an error of up to half a facet angle
+//! against the ideal surface. The normal is instead the resultant direction of an
+//! elastic-foundation pressure over the wall the ball overlaps (`sum A_i (r^2 - d_i^2) (-n_i)`
+//! over the half's triangles whose centroids are within the radius, `d_i` the centroid's
+//! distance, [`patch_tree::Half::overlap`], by the centroids of the leaves the nodes' bounds put
+//! within the radius): continuous in the centre, and on a faceted
+//! cylinder or sphere the ideal surface's normal to a small fraction of a facet angle (tested).
+//! The contact point is where that direction meets the nearest wall's distance. A centre
+//! behind the wall keeps the nearest point's direction.
+//!
 //! Only wall points within a ball radius of the centre are searched: a centre that has passed
 //! behind the wall (the nearest triangle faces away from it) is reported with the penetration
 //! `radius + distance` while that distance is below the radius, and not seen beyond.
@@ -291,6 +307,7 @@ impl PocketQuery {
 
     /// The point of half `h` nearest `centre` if closer than `max_dist`: (point, original
     /// triangle, distance), and the number of leaves searched.
+    #[cfg(test)]
     fn nearest_in_half(
         &self,
         h: usize,
@@ -353,7 +370,7 @@ impl PocketQuery {
         }
         let mut clear = look;
         for h in 0..2 {
-            let (nearest, projections) = self.nearest_in_half(h, &centre, look);
+            let (nearest, projections) = self.halves[h].nearest(&self.axis, &centre, look);
             out.projections = out.projections.saturating_add(projections);
             let Some((point, triangle, distance)) = nearest else {
                 continue;
@@ -364,16 +381,23 @@ impl PocketQuery {
                 continue;
             }
             let face = self.normals[triangle as usize];
-            let (normal, penetration) = if distance > 0.0 {
+            let (normal, penetration, point) = if distance > 0.0 {
                 let towards = (point - centre) / distance;
                 if towards.dot(&face) > 0.0 {
                     // The wall faces away from the centre: the centre is behind it.
-                    (-towards, ball_radius + distance)
+                    (-towards, ball_radius + distance, point)
                 } else {
-                    (towards, ball_radius - distance)
+                    // The overlap's resultant direction, and the contact point where it
+                    // meets the nearest wall's distance.
+                    let (overlap, more) = self.halves[h].overlap(&self.axis, &centre, ball_radius);
+                    out.projections = out.projections.saturating_add(more);
+                    // No centroid inside the ball (a grazing touch, lighter than a facet's
+                    // sagitta): the nearest point's direction.
+                    let normal = overlap.try_normalize(f64::MIN_POSITIVE).unwrap_or(towards);
+                    (normal, ball_radius - distance, centre + distance * normal)
                 }
             } else {
-                (-face, ball_radius)
+                (-face, ball_radius, point)
             };
             if penetration > 0.0 {
                 out.push(SurfaceContact {
@@ -565,6 +589,69 @@ mod tests {
             PocketQuery::new(&Mesh::default(), PocketAxis::Point([0.0; 3])),
             Err(GeometryError::EmptyMesh)
         ));
+    }
+
+    /// The contact normal follows the ideal surface the mesh facets, continuously. A ball in
+    /// the 96 x 16 cylindrical pocket and in the 96 x 16 spherical one, its centre offset from
+    /// the axis by `R_c - R_b + delta` (the ideal surface's penetration `delta`, 5 um as at a
+    /// few newtons, and 1 um) along directions swept over 20 degrees about +v (the leading
+    /// wall) in 4000 steps of 0.005 degrees, the spherical pocket's tilted 5 degrees out of
+    /// the u-v plane: the ideal normal is the offset direction (the nearest facet's normal is
+    /// up to half a facet angle, 1.875 degrees, from it, and jumps by 3.75 degrees). Measured:
+    /// within 0.028 degrees (cylinder, 5 um), 0.14 (cylinder, 1 um), 0.12 and 0.11 (sphere),
+    /// no step's normal turning more than 0.006 degrees; tolerances: a tenth of a facet angle
+    /// (0.375 degrees) from the ideal normal at 5 um, a quarter at 1 um, and every step's turn
+    /// below ten sweep steps (0.05 degrees). On the cylinder, whose
+    /// facets all lie along its axis, the normal has no axial component (1e-12).
+    #[test]
+    fn contact_normal_follows_the_ideal_surface() {
+        let facet = 2.0 * std::f64::consts::PI / 96.0;
+        let sweep_step = 20f64.to_radians() / 4000.0;
+        for shape in [PocketShape::Cylindrical, PocketShape::Spherical] {
+            let mesh = match shape {
+                PocketShape::Cylindrical => cylindrical_pocket(RC, W_MIN, W_MAX, [96, 16]),
+                PocketShape::Spherical => spherical_pocket(RC, W_MIN, W_MAX, [96, 16]),
+            }
+            .unwrap();
+            let q = PocketQuery::new(&mesh, PocketAxis::for_shape(shape)).unwrap();
+            for (delta, tolerance) in [(5e-6, 0.1 * facet), (1e-6, 0.25 * facet)] {
+                let (mut worst, mut worst_turn) = (0.0f64, 0.0f64);
+                let mut last: Option<Vector3<f64>> = None;
+                for i in 0..=4000 {
+                    let phi = 80f64.to_radians() + i as f64 * sweep_step;
+                    let (tilt, w) = match shape {
+                        PocketShape::Cylindrical => (0.0, 0.13 * MM),
+                        PocketShape::Spherical => (5f64.to_radians(), 0.0),
+                    };
+                    let ideal =
+                        Vector3::new(phi.cos() * tilt.cos(), phi.sin() * tilt.cos(), tilt.sin());
+                    let c = ideal * (RC - RB + delta) + Vector3::new(0.0, 0.0, w);
+                    let contacts = q.contacts(c.into(), RB);
+                    assert_eq!(contacts.len(), 1, "{shape:?} {phi}: {contacts:?}");
+                    let n = v(contacts[0].normal);
+                    worst = worst.max(n.angle(&ideal));
+                    if let Some(m) = last {
+                        worst_turn = worst_turn.max(n.angle(&m));
+                    }
+                    last = Some(n);
+                    if shape == PocketShape::Cylindrical {
+                        assert!(n.z.abs() < 1e-12, "{n:?}");
+                    }
+                }
+                eprintln!(
+                    "{shape:?}, delta {delta:e} m: normal within {:.4} degrees of the ideal, \
+                     largest turn per step {:.4} degrees (step {:.4})",
+                    worst.to_degrees(),
+                    worst_turn.to_degrees(),
+                    sweep_step.to_degrees()
+                );
+                assert!(worst < tolerance, "{shape:?} {delta}: {worst}");
+                assert!(
+                    worst_turn < 10.0 * sweep_step,
+                    "{shape:?} {delta}: {worst_turn}"
+                );
+            }
+        }
     }
 
     /// Cost per `contacts()` call on the new 96 x 16 reference pocket and on the scarred one

@@ -23,6 +23,9 @@ pub(super) struct Tri {
     /// above that plane less `flat`, whatever the normal's accuracy.
     pub(super) normal: Vector3<f64>,
     pub(super) flat: f64,
+    /// m^2 (zero for a degenerate triangle), and the centroid.
+    pub(super) area: f64,
+    pub(super) centroid: Vector3<f64>,
     /// Index in the original mesh.
     pub(super) original: u32,
 }
@@ -38,6 +41,8 @@ impl Tri {
             normal,
             flat: normal.dot(&ab).abs().max(normal.dot(&ac).abs())
                 + 1e-12 * (ab.norm() + ac.norm()),
+            area: mesh.area_of(t),
+            centroid: (a + b + c) / 3.0,
             original: t as u32,
         }
     }

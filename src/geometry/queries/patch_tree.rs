@@ -131,8 +131,74 @@ impl Half {
         centre: &Vector3<f64>,
         max_dist: f64,
     ) -> (Option<(Vector3<f64>, u32, f64)>, u16) {
+        let mut found = None;
+        // Squared distances from here on.
+        let mut best2 = max_dist * max_dist;
+        let leaves = self.search_leaves(axis, centre, best2, |tris| {
+            for tri in tris {
+                let ap = centre - tri.a;
+                let height = (tri.normal.dot(&ap).abs() - tri.flat).max(0.0);
+                if height * height >= best2 {
+                    continue;
+                }
+                let point = tri.nearest(centre);
+                let d2 = (centre - point).norm_squared();
+                if d2 < best2 {
+                    best2 = d2;
+                    found = Some((point, tri.original));
+                }
+            }
+            best2
+        });
+        (
+            found.map(|(point, t)| (point, t, (point - centre).norm())),
+            leaves,
+        )
+    }
+
+    /// The direction of the overlap of a ball of `radius` `r` at `centre` `c` with the half
+    /// (not normalised; zero when no triangle's centroid is inside the ball), and the number of
+    /// leaves searched: `sum A_i max(r^2 - |c - g_i|^2, 0) (-n_i)` over the half's triangles
+    /// `i` (area `A_i`, centroid `g_i`, unit normal `n_i` into the pocket). This is the
+    /// resultant direction of an elastic-foundation pressure (proportional to the local
+    /// penetration, [`crate::contact::winkler`]) over the wall the ball overlaps, each
+    /// triangle's penetration taken at its centroid (`r^2 - d^2 = (r - d)(r + d)`, `2 r` times
+    /// the penetration to 0.1 %): continuous in the centre, as each triangle enters at zero
+    /// weight (the [module docs](super), "Contact normal"). Every leaf whose bound is within
+    /// the radius is searched, by the centroids alone: a ball in a scar it conforms to
+    /// overlaps hundreds of triangles, whose nearest points the search does not need.
+    pub(super) fn overlap(
+        &self,
+        axis: &Axis,
+        centre: &Vector3<f64>,
+        radius: f64,
+    ) -> (Vector3<f64>, u16) {
+        let mut sum = Vector3::zeros();
+        let r2 = radius * radius;
+        let leaves = self.search_leaves(axis, centre, r2, |tris| {
+            for tri in tris {
+                let weight = r2 - (centre - tri.centroid).norm_squared();
+                if weight > 0.0 {
+                    sum -= weight * tri.area * tri.normal;
+                }
+            }
+            r2
+        });
+        (sum, leaves)
+    }
+
+    /// Descend the tree from `centre`, nearer child first, and search every leaf whose lower
+    /// bound (squared distance) is below the limit, at first `limit2`: `search(its triangles)`
+    /// returns the limit from then on (no larger). Returns the number of leaves searched.
+    fn search_leaves(
+        &self,
+        axis: &Axis,
+        centre: &Vector3<f64>,
+        limit2: f64,
+        mut search: impl FnMut(&[Tri]) -> f64,
+    ) -> u16 {
         if self.nodes.is_empty() {
-            return (None, 0);
+            return 0;
         }
         let (s, dir, t) = axis.decompose(centre);
         // The focal point nearest the centre, if within its reach: (index, unit direction
@@ -148,8 +214,8 @@ impl Half {
         }
         let k_count = self.focal.len();
         // Squared lower bound of a node's distance: the larger of the shell's (first, the
-        // tighter near a scar) and the axis bound's (only if the shell's is below `best2`).
-        let bound = |node: u32, best2: f64| -> f64 {
+        // tighter near a scar) and the axis bound's (only if the shell's is below the limit).
+        let bound = |node: u32, limit2: f64| -> f64 {
             let axis_bound = || {
                 self.nodes[node as usize]
                     .bound
@@ -159,33 +225,35 @@ impl Half {
                 Some((k, f_dir, e)) => {
                     let lb =
                         self.shells[node as usize * k_count + k].lower_bound_squared(&f_dir, e);
-                    if lb < best2 { lb.max(axis_bound()) } else { lb }
+                    if lb < limit2 {
+                        lb.max(axis_bound())
+                    } else {
+                        lb
+                    }
                 }
                 None => axis_bound(),
             }
         };
-        // Squared distances from here on.
-        let mut best2 = max_dist * max_dist;
-        let mut found = None;
-        let mut projections = 0u16;
+        let mut limit2 = limit2;
+        let mut leaves = 0u16;
         // Nodes to search, with their bounds: at most one deferred sibling per level.
         let mut stack = [(0u32, 0.0f64); STACK];
         let mut top = 0;
-        let lb = bound(0, best2);
-        if lb < best2 {
+        let lb = bound(0, limit2);
+        if lb < limit2 {
             stack[0] = (0, lb);
             top = 1;
         }
         while top > 0 {
             top -= 1;
             let (i, lb) = stack[top];
-            if lb >= best2 {
+            if lb >= limit2 {
                 continue;
             }
             let node = &self.nodes[i as usize];
             match node.children {
                 Some([l, r]) => {
-                    let (bl, br) = (bound(l, best2), bound(r, best2));
+                    let (bl, br) = (bound(l, limit2), bound(r, limit2));
                     // The nearer child on top.
                     let (near, far) = if bl <= br {
                         ((l, bl), (r, br))
@@ -193,34 +261,20 @@ impl Half {
                         ((r, br), (l, bl))
                     };
                     for c in [far, near] {
-                        if c.1 < best2 {
+                        if c.1 < limit2 {
                             stack[top] = c;
                             top += 1;
                         }
                     }
                 }
                 None => {
-                    projections = projections.saturating_add(1);
-                    for tri in &self.tris[node.range[0] as usize..node.range[1] as usize] {
-                        let ap = centre - tri.a;
-                        let height = (tri.normal.dot(&ap).abs() - tri.flat).max(0.0);
-                        if height * height >= best2 {
-                            continue;
-                        }
-                        let point = tri.nearest(centre);
-                        let d2 = (centre - point).norm_squared();
-                        if d2 < best2 {
-                            best2 = d2;
-                            found = Some((point, tri.original));
-                        }
-                    }
+                    leaves = leaves.saturating_add(1);
+                    let tris = &self.tris[node.range[0] as usize..node.range[1] as usize];
+                    limit2 = search(tris).min(limit2);
                 }
             }
         }
-        (
-            found.map(|(point, t)| (point, t, (point - centre).norm())),
-            projections,
-        )
+        leaves
     }
 }
 
@@ -281,6 +335,18 @@ mod tests {
             .fold(f64::INFINITY, f64::min)
     }
 
+    /// The overlap direction of a ball of radius `r` at `c` with half `h` of `mesh` by every
+    /// triangle of the half: `sum A_i max(r^2 - |c - g_i|^2, 0) (-n_i)`.
+    fn exhaustive_overlap(mesh: &Mesh, h: usize, c: &Vector3<f64>, r: f64) -> Vector3<f64> {
+        (0..mesh.triangles.len())
+            .filter(|&t| (mesh.centroid(t).y > 0.0) == (h == 0))
+            .map(|t| {
+                let w = (r * r - (c - mesh.centroid(t)).norm_squared()).max(0.0);
+                -w * mesh.area_of(t) * mesh.normal(t)
+            })
+            .sum()
+    }
+
     /// The patched search returns the same nearest point as an exhaustive search of each half
     /// (exact point-triangle distances over every triangle), on worn-like meshes: the vertices
     /// of the reference pockets moved radially by up to +-20 um at random; the scarred pocket
@@ -289,7 +355,8 @@ mod tests {
     /// by +-1 um, a groove swept +-20 um). 4000 ball centres per mesh, up to 0.3 mm off the
     /// axis (the scarred pockets: half of them pressed into the scar, +-20 um about its
     /// surface); distances agree to 1e-15 m, and both find nothing when nothing is within the
-    /// ball radius.
+    /// ball radius. The overlap direction equals the sum over every
+    /// triangle of the half to 1e-9 of its size (the sums' order differs).
     #[test]
     fn patched_search_equals_exhaustive_search() {
         let mut rng = Lcg(12345);
@@ -327,6 +394,12 @@ mod tests {
                     let exhaustive = exhaustive_distance(&mesh, h, &c);
                     let (nearest, projections) = q.nearest_in_half(h, &c, RB);
                     searched += projections as u64;
+                    let (overlap, _) = q.halves[h].overlap(&q.axis, &c, RB);
+                    let expected = exhaustive_overlap(&mesh, h, &c, RB);
+                    assert!(
+                        (overlap - expected).norm() <= 1e-9 * expected.norm(),
+                        "{shape:?} {c:?} half {h}: overlap {overlap:?} vs {expected:?}"
+                    );
                     match nearest {
                         Some((p, t, d)) => {
                             assert!(
