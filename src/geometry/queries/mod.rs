@@ -73,7 +73,7 @@
 //! only when they face apart (their normals at more than 90 degrees, [`SAME_CONTACT_COSINE`]),
 //! as the leading and trailing walls of a pocket do; otherwise they are one contact region and
 //! the deeper is kept (which includes the two halves returning the same point within
-//! [`SAME_POINT_DISTANCE`]).
+//! [`SAME_POINT_DISTANCE`]), its normal the overlap's over both halves (below).
 //!
 //! **Contact normal.** The contact's depth is the nearest point's (`radius - distance`), but its
 //! normal is not the nearest facet's: a ball nearly conforming to its wall has its centre near
@@ -369,7 +369,10 @@ impl PocketQuery {
             return (out, self.reach_bound - s);
         }
         let mut clear = look;
-        for h in 0..2 {
+        // Each half's contact by its nearest point (its direction, as the regions are told
+        // apart by), and the half's overlap direction (zero behind the wall).
+        let mut found: [Option<(SurfaceContact, Vector3<f64>)>; 2] = [None; 2];
+        for (h, slot) in found.iter_mut().enumerate() {
             let (nearest, projections) = self.halves[h].nearest(&self.axis, &centre, look);
             out.projections = out.projections.saturating_add(projections);
             let Some((point, triangle, distance)) = nearest else {
@@ -381,43 +384,63 @@ impl PocketQuery {
                 continue;
             }
             let face = self.normals[triangle as usize];
-            let (normal, penetration, point) = if distance > 0.0 {
+            let (normal, penetration, in_front) = if distance > 0.0 {
                 let towards = (point - centre) / distance;
                 if towards.dot(&face) > 0.0 {
                     // The wall faces away from the centre: the centre is behind it.
-                    (-towards, ball_radius + distance, point)
+                    (-towards, ball_radius + distance, false)
                 } else {
-                    // The overlap's resultant direction, and the contact point where it
-                    // meets the nearest wall's distance.
-                    let (overlap, more) = self.halves[h].overlap(&self.axis, &centre, ball_radius);
-                    out.projections = out.projections.saturating_add(more);
-                    // No centroid inside the ball (a grazing touch, lighter than a facet's
-                    // sagitta): the nearest point's direction.
-                    let normal = overlap.try_normalize(f64::MIN_POSITIVE).unwrap_or(towards);
-                    (normal, ball_radius - distance, centre + distance * normal)
+                    (towards, ball_radius - distance, true)
                 }
             } else {
-                (-face, ball_radius, point)
+                (-face, ball_radius, false)
+            };
+            let overlap = if in_front {
+                let (overlap, more) = self.halves[h].overlap(&self.axis, &centre, ball_radius);
+                out.projections = out.projections.saturating_add(more);
+                overlap
+            } else {
+                Vector3::zeros()
             };
             if penetration > 0.0 {
-                out.push(SurfaceContact {
+                let contact = SurfaceContact {
                     point: point.into(),
                     normal: normal.into(),
                     penetration,
                     triangle,
-                });
+                };
+                *slot = Some((contact, overlap));
             }
         }
-        if out.len == 2 {
-            let [a, b] = out.items;
-            let same_point =
-                (Vector3::from(a.point) - Vector3::from(b.point)).norm() <= SAME_POINT_DISTANCE;
-            let facing_apart =
-                Vector3::from(a.normal).dot(&Vector3::from(b.normal)) <= SAME_CONTACT_COSINE;
-            if same_point || !facing_apart {
-                out.items[0] = if b.penetration > a.penetration { b } else { a };
-                out.len = 1;
+        // One region (the deeper contact kept, its direction the overlap over both halves,
+        // which a contact on the seam v = 0 spans) or two, each its half's overlap.
+        let regions: [Option<(SurfaceContact, Vector3<f64>)>; 2] = match found {
+            [Some((a, oa)), Some((b, ob))] => {
+                let same_point =
+                    (Vector3::from(a.point) - Vector3::from(b.point)).norm() <= SAME_POINT_DISTANCE;
+                let facing_apart =
+                    Vector3::from(a.normal).dot(&Vector3::from(b.normal)) <= SAME_CONTACT_COSINE;
+                if same_point || !facing_apart {
+                    let deeper = if b.penetration > a.penetration { b } else { a };
+                    [Some((deeper, oa + ob)), None]
+                } else {
+                    found
+                }
             }
+            _ => found,
+        };
+        for (mut contact, overlap) in regions.into_iter().flatten() {
+            // The overlap's resultant direction, and the contact point where it meets the
+            // nearest wall's distance; with no centroid inside the ball (a grazing touch,
+            // lighter than a facet's sagitta) or the centre behind the wall, the nearest
+            // point's.
+            let behind = contact.penetration >= ball_radius;
+            if let Some(normal) = overlap.try_normalize(f64::MIN_POSITIVE).filter(|_| !behind) {
+                let distance = ball_radius - contact.penetration;
+                contact.normal = normal.into();
+                contact.point = (centre + distance * normal).into();
+            }
+            out.push(contact);
         }
         (out, clear)
     }
@@ -465,7 +488,8 @@ mod tests {
     }
 
     /// A ball pushed along the cage axis (u) touches the seam v = 0, where both halves answer:
-    /// one contact. A ball jammed between the leading and trailing walls of a pocket narrower
+    /// one contact, its normal the offset's direction within a tenth of a facet angle (the
+    /// overlap summed over both halves). A ball jammed between the leading and trailing walls of a pocket narrower
     /// than itself circumferentially: two contacts, normals opposite.
     #[test]
     fn seam_gives_one_contact_and_jammed_ball_two() {
@@ -481,6 +505,12 @@ mod tests {
             let contacts = q.contacts(c.into(), RB);
             assert_eq!(contacts.len(), 1, "{dir:?}: {contacts:?}");
             assert!(contacts.projections() >= 1);
+            // The overlap spans both halves; its direction is the offset's.
+            let facet = 2.0 * std::f64::consts::PI / 96.0;
+            assert!(
+                v(contacts[0].normal).angle(&v(dir)) < 0.1 * facet,
+                "{contacts:?}"
+            );
         }
         // Squeeze the pocket circumferentially: v scaled to 0.95, so a centred ball of the
         // pocket's radius overlaps both walls.
