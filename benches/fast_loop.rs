@@ -8,7 +8,8 @@
 //! where the right-hand side's time goes (the balls' contacts against the cage's), with the
 //! pockets as made and with every pocket the worn fixture `meshes/reference/worn-pocket.obj`;
 //! then the resolved path (DOPRI5) and the fast path (ROS34PW2) side by side, new and worn,
-//! and the fast path's accuracy guard against the resolved one (`-- 200` for the issue's
+//! each with the pocket contact's normal by the nearest point and by the overlap, and the fast
+//! path's accuracy guard against the resolved one (`-- 200` for the issue's
 //! 200-revolution guard).
 
 mod common;
@@ -154,28 +155,43 @@ fn main() {
 }
 
 /// The resolved path (DOPRI5, Cartesian balls) and the fast path (ROS34PW2, cylindrical
-/// balls), pockets as made and every pocket worn, one thread each in turn.
+/// balls), pockets as made and every pocket worn, each with the pocket contact's normal by the
+/// nearest point (the default) and by the overlap; one thread each in turn.
 fn side_by_side(revolutions: f64, worn_pockets: &[String]) {
     println!("side by side, {revolutions} revolutions, one thread (summary statistics only):");
     println!(
-        "  {:10} {:8} {:>8} {:>10} {:>10} {:>12}",
-        "path", "pockets", "rev/s", "steps/rev", "RHS/rev", "Jacobians/rev"
+        "  {:10} {:8} {:14} {:>8} {:>10} {:>10} {:>12}",
+        "path", "pockets", "pocket normal", "rev/s", "steps/rev", "RHS/rev", "Jacobians/rev"
     );
     for (method, path) in [("dopri5", "resolved"), ("ros34pw2", "fast")] {
         for (pockets, extra) in [("new", &[][..]), ("worn", worn_pockets)] {
-            let mut overrides = vec![format!("integrator.method=\"{method}\"")];
-            overrides.extend(extra.iter().cloned());
-            let (_, report, wall) = run(&overrides, revolutions);
-            let (s, n) = (&report.integrator, report.shaft_revolutions);
-            println!(
-                "  {path:10} {pockets:8} {:8.1} {:10.0} {:10.0} {:12.1}",
-                n / wall,
-                s.steps as f64 / n,
-                s.rhs_evaluations as f64 / n,
-                s.jacobian_evaluations as f64 / n
-            );
+            for normal in ["nearest_point", "overlap"] {
+                let mut overrides = vec![
+                    format!("integrator.method=\"{method}\""),
+                    format!("ball_pocket.contact_normal=\"{normal}\""),
+                ];
+                overrides.extend(extra.iter().cloned());
+                side_by_side_row(
+                    &overrides,
+                    revolutions,
+                    &format!("{path:10} {pockets:8} {normal:14}"),
+                );
+            }
         }
     }
+}
+
+/// One row of [`side_by_side`]: `label`, then the run's speed and counts per revolution.
+fn side_by_side_row(overrides: &[String], revolutions: f64, label: &str) {
+    let (_, report, wall) = run(overrides, revolutions);
+    let (s, n) = (&report.integrator, report.shaft_revolutions);
+    println!(
+        "  {label} {:8.1} {:10.0} {:10.0} {:12.1}",
+        n / wall,
+        s.steps as f64 / n,
+        s.rhs_evaluations as f64 / n,
+        s.jacobian_evaluations as f64 / n
+    );
 }
 
 /// The accuracy guard over `revolutions`: the fast path's summary against the resolved one's,

@@ -108,13 +108,23 @@ fn check_prints_the_land_clearance_the_dynamics_use() {
 /// `R_c (1 - cos(pi/N))`, which bounds the error of `delta`. Checked in the cage's frame at the
 /// pocket of ball 3, offsets circumferential and axial, with the cage's growth off (at speed the
 /// hoop strain opens the pocket circumferentially by some 20 um, which is the point of growing
-/// it, but not a cylinder any more). The normal, the overlap's resultant direction
-/// ([`cagewear::geometry::queries`], "Contact normal"), within a tenth of a facet angle of the
-/// ideal cylinder's (measured 0.0005, 0.0005 and 0.019 degrees; the axial offset's contact
-/// lies on the seam between the pocket's halves, and the overlap is summed over both).
+/// it, but not a cylinder any more). The normal within a facet angle of the ideal cylinder's
+/// with the nearest point's direction (the default), within a tenth of one with the overlap's
+/// resultant direction ([`cagewear::geometry::queries`], "Contact normal"; measured 0.0005,
+/// 0.0005 and 0.019 degrees: the axial offset's contact lies on the seam between the pocket's
+/// halves, and the overlap is summed over both).
 #[test]
 fn pocket_contact_matches_ball_in_cylinder() {
-    let m = model(&["operating_geometry.cage_growth=false"]);
+    for (normal, facets) in [("nearest_point", 1.0), ("overlap", 0.1)] {
+        pocket_contact_with_normal(normal, facets);
+    }
+}
+
+/// [`pocket_contact_matches_ball_in_cylinder`] with `ball_pocket.contact_normal = normal`, the
+/// normal within `facets` facet angles of the ideal.
+fn pocket_contact_with_normal(normal: &str, facets: f64) {
+    let contact_normal = format!("ball_pocket.contact_normal={normal}");
+    let m = model(&["operating_geometry.cage_growth=false", &contact_normal]);
     let setup = Setup::new(&m, &m.operating).unwrap();
     let p = &setup.params;
     let n = m.cage_meshes.pocket_segments[0] as f64;
@@ -156,8 +166,8 @@ fn pocket_contact_matches_ball_in_cylinder() {
         let normal = out.force_on_ball.normalize();
         let expected = -Vector3::from(frame.vector_to_cage(direction));
         assert!(
-            normal.angle(&expected) < 0.1 * 2.0 * std::f64::consts::PI / n,
-            "{name}: normal {normal:?} vs {expected:?}"
+            normal.angle(&expected) < facets * 2.0 * std::f64::consts::PI / n,
+            "{contact_normal}, {name}: normal {normal:?} vs {expected:?}"
         );
     }
 }

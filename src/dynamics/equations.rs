@@ -189,7 +189,10 @@ impl Params {
         let pocket_queries = surfaces
             .pocket_meshes
             .par_iter()
-            .map(|mesh| PocketQuery::new(mesh, surfaces.pocket_axis))
+            .map(|mesh| {
+                PocketQuery::new(mesh, surfaces.pocket_axis)
+                    .map(|q| q.with_normal(model.pocket_contact_normal))
+            })
             .collect::<Result<Vec<_>, _>>()?;
         let land = guide_land(model, geometry);
         // Faces further than a millimetre (four times the land clearance) outside the land's

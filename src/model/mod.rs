@@ -11,7 +11,7 @@ use crate::contact::traction::TractionLaw;
 use crate::contact::wear_law::{Law, Wearing};
 use crate::scenario::{
     Cosim, DutySegment, ElasticMaterial, Guidance, Integrator, Material, OperatingGeometryOptions,
-    Output, PocketShape, QuasiStaticOptions, Run, Scenario,
+    Output, PocketContactNormal, PocketShape, QuasiStaticOptions, Run, Scenario,
 };
 use geometry::GrooveGeometry;
 use std::f64::consts::PI;
@@ -291,6 +291,8 @@ pub struct Model {
     pub contact_moduli: ContactModuli,
     pub ball_race: BallRaceLaws,
     pub ball_pocket: PointContactLaws,
+    /// How a pocket contact's normal is found on the faceted wall.
+    pub pocket_contact_normal: PocketContactNormal,
     pub cage_land: PointContactLaws,
     pub wearing: BodyWear,
     pub operating: OperatingPoint,
@@ -453,6 +455,7 @@ impl Model {
                 s.ball_pocket.damping_ratio,
                 &s.ball_pocket.wear,
             ),
+            pocket_contact_normal: s.ball_pocket.contact_normal,
             cage_land: point_contact(
                 s.cage_land.friction_coefficient,
                 s.cage_land.damping_ratio,

@@ -315,6 +315,25 @@ pub struct BallPocket {
     /// Fraction of critical damping of the contact linearised at its deflection (ball mass).
     pub damping_ratio: f64,
     pub wear: WearLaw,
+    /// The direction of a pocket contact's force on the triangulated wall.
+    #[serde(default)]
+    pub contact_normal: PocketContactNormal,
+}
+
+/// The direction of a ball/pocket contact's normal force on the faceted wall
+/// ([`crate::geometry::queries`], "Contact normal").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PocketContactNormal {
+    /// From the ball centre to the nearest wall point (the nearest facet's normal): jumps by a
+    /// facet angle where the nearest facet changes.
+    #[default]
+    NearestPoint,
+    /// The resultant direction of an elastic-foundation pressure over the wall the ball
+    /// overlaps: continuous, the ideal surface's normal to a small fraction of a facet angle.
+    /// Not yet the default: it changes the reference's life and the slow step's convergence
+    /// (issue 15's note).
+    Overlap,
 }
 
 /// Cage/guide-land contact: constant (Coulomb) friction.

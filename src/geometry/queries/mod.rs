@@ -75,21 +75,26 @@
 //! the deeper is kept (which includes the two halves returning the same point within
 //! [`SAME_POINT_DISTANCE`]), its normal the overlap's over both halves (below).
 //!
-//! **Contact normal.** The contact's depth is the nearest point's (`radius - distance`), but its
-//! normal is not the nearest facet's: a ball nearly conforming to its wall has its centre near
+//! **Contact normal.** The contact's depth is the nearest point's (`radius - distance`), and its
+//! normal, by default ([`PocketContactNormal::NearestPoint`]), the direction from the centre to
+//! that point: the nearest facet's normal. With [`PocketContactNormal::Overlap`]
+//! ([`PocketQuery::with_normal`], the scenario's `ball_pocket.contact_normal = "overlap"`) it is
+//! not the nearest facet's, for this reason: a ball nearly conforming to its wall has its centre near
 //! the wall's centre of curvature (0.125 mm from it in the new reference pocket, micrometres in
 //! a conforming scar), so the facet nearest it changes at small moves of the centre, and with
 //! it the nearest facet's normal, by a whole facet angle (3.75 degrees in the 96-facet
 //! pocket; more on a worn mesh's irregular facets): a jump of the force's direction that the
 //! integrator must resolve at every crossing, and an error of up to half a facet angle
-//! against the ideal surface. The normal is instead the resultant direction of an
+//! against the ideal surface. The overlap normal is the resultant direction of an
 //! elastic-foundation pressure over the wall the ball overlaps (`sum A_i (r^2 - d_i^2) (-n_i)`
 //! over the half's triangles whose centroids are within the radius, `d_i` the centroid's
 //! distance, [`patch_tree::Half::overlap`], by the centroids of the leaves the nodes' bounds put
 //! within the radius): continuous in the centre, and on a faceted
 //! cylinder or sphere the ideal surface's normal to a small fraction of a facet angle (tested).
 //! The contact point is where that direction meets the nearest wall's distance. A centre
-//! behind the wall keeps the nearest point's direction.
+//! behind the wall keeps the nearest point's direction. Not yet the default: it takes the
+//! worn pockets' rejected steps away, but it moves the reference's life and its convergence in
+//! the slow step by more than their tests allow, unexplained so far (issue 15's note).
 //!
 //! Only wall points within a ball radius of the centre are searched: a centre that has passed
 //! behind the wall (the nearest triangle faces away from it) is reported with the penetration
@@ -97,7 +102,7 @@
 
 use super::GeometryError;
 use super::mesh::Mesh;
-use crate::scenario::PocketShape;
+use crate::scenario::{PocketContactNormal, PocketShape};
 use distance::Axis;
 use nalgebra::Vector3;
 use patch_tree::Half;
@@ -217,6 +222,8 @@ pub struct PocketQuery {
     axis: Axis,
     reach_bound: f64,
     triangles: usize,
+    /// How a contact's normal is found (the module docs, "Contact normal").
+    normal: PocketContactNormal,
 }
 
 impl std::fmt::Debug for PocketQuery {
@@ -236,6 +243,7 @@ impl std::fmt::Debug for PocketQuery {
             )
             .field("axis", &self.axis)
             .field("reach_bound", &self.reach_bound)
+            .field("normal", &self.normal)
             .finish()
     }
 }
@@ -292,7 +300,13 @@ impl PocketQuery {
             axis,
             reach_bound,
             triangles: mesh.triangles.len(),
+            normal: PocketContactNormal::default(),
         })
+    }
+
+    /// The same queries with contact normals found as `normal` says.
+    pub fn with_normal(self, normal: PocketContactNormal) -> Self {
+        Self { normal, ..self }
     }
 
     /// The broad-phase bound: the smallest distance from the axis to any triangle, m.
@@ -395,7 +409,7 @@ impl PocketQuery {
             } else {
                 (-face, ball_radius, false)
             };
-            let overlap = if in_front {
+            let overlap = if in_front && self.normal == PocketContactNormal::Overlap {
                 let (overlap, more) = self.halves[h].overlap(&self.axis, &centre, ball_radius);
                 out.projections = out.projections.saturating_add(more);
                 overlap
@@ -488,29 +502,32 @@ mod tests {
     }
 
     /// A ball pushed along the cage axis (u) touches the seam v = 0, where both halves answer:
-    /// one contact, its normal the offset's direction within a tenth of a facet angle (the
-    /// overlap summed over both halves). A ball jammed between the leading and trailing walls of a pocket narrower
+    /// one contact, its normal the offset's direction within a facet angle (the nearest
+    /// point's), or a tenth of one (the overlap's, summed over both halves). A ball jammed between the leading and trailing walls of a pocket narrower
     /// than itself circumferentially: two contacts, normals opposite.
     #[test]
     fn seam_gives_one_contact_and_jammed_ball_two() {
         let mesh = cylindrical_pocket(RC, W_MIN, W_MAX, [96, 16]).unwrap();
         let q = PocketQuery::new(&mesh, PocketAxis::for_shape(PocketShape::Cylindrical)).unwrap();
-        for dir in [
-            [1.0, 0.0, 0.0],
-            [-1.0, 0.0, 0.0],
-            [0.8, 0.6, 0.0],
-            [0.8, -0.6, 0.0],
+        let facet = 2.0 * std::f64::consts::PI / 96.0;
+        for (normal, tolerance) in [
+            (PocketContactNormal::NearestPoint, facet),
+            (PocketContactNormal::Overlap, 0.1 * facet),
         ] {
-            let c = v(dir) * 0.2 * MM;
-            let contacts = q.contacts(c.into(), RB);
-            assert_eq!(contacts.len(), 1, "{dir:?}: {contacts:?}");
-            assert!(contacts.projections() >= 1);
-            // The overlap spans both halves; its direction is the offset's.
-            let facet = 2.0 * std::f64::consts::PI / 96.0;
-            assert!(
-                v(contacts[0].normal).angle(&v(dir)) < 0.1 * facet,
-                "{contacts:?}"
-            );
+            let q = q.clone().with_normal(normal);
+            for dir in [
+                [1.0, 0.0, 0.0],
+                [-1.0, 0.0, 0.0],
+                [0.8, 0.6, 0.0],
+                [0.8, -0.6, 0.0],
+            ] {
+                let c = v(dir) * 0.2 * MM;
+                let contacts = q.contacts(c.into(), RB);
+                assert_eq!(contacts.len(), 1, "{dir:?}: {contacts:?}");
+                assert!(contacts.projections() >= 1);
+                let angle = v(contacts[0].normal).angle(&v(dir));
+                assert!(angle < tolerance, "{normal:?}: {contacts:?}");
+            }
         }
         // Squeeze the pocket circumferentially: v scaled to 0.95, so a centred ball of the
         // pocket's radius overlaps both walls.
@@ -621,7 +638,8 @@ mod tests {
         ));
     }
 
-    /// The contact normal follows the ideal surface the mesh facets, continuously. A ball in
+    /// The overlap's contact normal follows the ideal surface the mesh facets, continuously. A
+    /// ball in
     /// the 96 x 16 cylindrical pocket and in the 96 x 16 spherical one, its centre offset from
     /// the axis by `R_c - R_b + delta` (the ideal surface's penetration `delta`, 5 um as at a
     /// few newtons, and 1 um) along directions swept over 20 degrees about +v (the leading
@@ -643,7 +661,9 @@ mod tests {
                 PocketShape::Spherical => spherical_pocket(RC, W_MIN, W_MAX, [96, 16]),
             }
             .unwrap();
-            let q = PocketQuery::new(&mesh, PocketAxis::for_shape(shape)).unwrap();
+            let q = PocketQuery::new(&mesh, PocketAxis::for_shape(shape))
+                .unwrap()
+                .with_normal(PocketContactNormal::Overlap);
             for (delta, tolerance) in [(5e-6, 0.1 * facet), (1e-6, 0.25 * facet)] {
                 let (mut worst, mut worst_turn) = (0.0f64, 0.0f64);
                 let mut last: Option<Vector3<f64>> = None;
