@@ -503,8 +503,9 @@ mod tests {
 
     /// A ball pushed along the cage axis (u) touches the seam v = 0, where both halves answer:
     /// one contact, its normal the offset's direction within a facet angle (the nearest
-    /// point's), or a tenth of one (the overlap's, summed over both halves). A ball jammed between the leading and trailing walls of a pocket narrower
-    /// than itself circumferentially: two contacts, normals opposite.
+    /// point's), or a tenth of one (the overlap's, summed over both halves). A ball jammed
+    /// between the leading and trailing walls of a pocket narrower than itself
+    /// circumferentially: two contacts, normals opposite.
     #[test]
     fn seam_gives_one_contact_and_jammed_ball_two() {
         let mesh = cylindrical_pocket(RC, W_MIN, W_MAX, [96, 16]).unwrap();
@@ -638,19 +639,19 @@ mod tests {
         ));
     }
 
-    /// The overlap's contact normal follows the ideal surface the mesh facets, continuously. A
-    /// ball in
-    /// the 96 x 16 cylindrical pocket and in the 96 x 16 spherical one, its centre offset from
-    /// the axis by `R_c - R_b + delta` (the ideal surface's penetration `delta`, 5 um as at a
-    /// few newtons, and 1 um) along directions swept over 20 degrees about +v (the leading
-    /// wall) in 4000 steps of 0.005 degrees, the spherical pocket's tilted 5 degrees out of
-    /// the u-v plane: the ideal normal is the offset direction (the nearest facet's normal is
-    /// up to half a facet angle, 1.875 degrees, from it, and jumps by 3.75 degrees). Measured:
-    /// within 0.028 degrees (cylinder, 5 um), 0.14 (cylinder, 1 um), 0.12 and 0.11 (sphere),
-    /// no step's normal turning more than 0.006 degrees; tolerances: a tenth of a facet angle
-    /// (0.375 degrees) from the ideal normal at 5 um, a quarter at 1 um, and every step's turn
-    /// below ten sweep steps (0.05 degrees). On the cylinder, whose
-    /// facets all lie along its axis, the normal has no axial component (1e-12).
+    /// The overlap's contact normal follows the ideal surface the mesh facets, continuously.
+    /// A ball in the 96 x 16 cylindrical pocket and in the 96 x 16 spherical one, its centre
+    /// offset from the axis by `R_c - R_b + delta` (the ideal surface's penetration `delta`,
+    /// 5 um as at a few newtons, and 1 um) along directions swept over 20 degrees about +v
+    /// (the leading wall) in 4000 steps of 0.005 degrees, the spherical pocket's tilted 5
+    /// degrees out of the u-v plane: the ideal normal is the offset direction (the nearest
+    /// facet's normal is up to half a facet angle, 1.875 degrees, from it, and jumps by 3.75
+    /// degrees). Measured: within 0.067 degrees (cylinder, 5 um), 0.14 (cylinder, 1 um),
+    /// 0.077 and 0.095 (sphere), no step's normal turning more than 0.0075 degrees;
+    /// tolerances: a tenth of a facet angle (0.375 degrees) from the ideal normal at 5 um, a
+    /// quarter at 1 um, and every step's turn below ten sweep steps (0.05 degrees). On the
+    /// cylinder, whose facets all lie along its axis, the normal has no axial component
+    /// (1e-12).
     #[test]
     fn contact_normal_follows_the_ideal_surface() {
         let facet = 2.0 * std::f64::consts::PI / 96.0;

@@ -4,7 +4,8 @@
 //! ([`super::bounds`]) about the axis and about every focal point of the half
 //! ([`super::focal`]); and the nearest-point search that descends it, nearer bound first,
 //! passing over every node whose bound is at or beyond the best distance found (the
-//! [module docs](super), "Trees of patches").
+//! [module docs](super), "Trees of patches"); and, by the same descent with the ball radius as
+//! its limit, the overlap's direction ("Contact normal").
 
 use super::bounds::{AxisBound, Cone, ShellBound};
 use super::distance::{Axis, point_triangle_distance};
