@@ -78,9 +78,9 @@
 //! **Contact normal.** The contact's depth is the nearest point's (`radius - distance`), and its
 //! normal, by default ([`PocketContactNormal::NearestPoint`]), the direction from the centre to
 //! that point: the nearest facet's normal. With [`PocketContactNormal::Overlap`]
-//! ([`PocketQuery::with_normal`], the scenario's `ball_pocket.contact_normal = "overlap"`) it is
-//! not the nearest facet's, for this reason: a ball nearly conforming to its wall has its centre near
-//! the wall's centre of curvature (0.125 mm from it in the new reference pocket, micrometres in
+//! ([`PocketQuery::with_normal`], the scenario's `ball_pocket.contact_normal = "overlap"`) it
+//! is not the nearest facet's, for this reason: a ball nearly conforming to its wall has its
+//! centre near the wall's centre of curvature (0.125 mm from it in the new reference pocket, micrometres in
 //! a conforming scar), so the facet nearest it changes at small moves of the centre, and with
 //! it the nearest facet's normal, by a whole facet angle (3.75 degrees in the 96-facet
 //! pocket; more on a worn mesh's irregular facets): a jump of the force's direction that the
@@ -89,8 +89,8 @@
 //! elastic-foundation pressure over the wall the ball overlaps (`sum A_i (r^2 - d_i^2) (-n_i)`
 //! over the half's triangles whose centroids are within the radius, `d_i` the centroid's
 //! distance, [`patch_tree::Half::overlap`], by the centroids of the leaves the nodes' bounds put
-//! within the radius): continuous in the centre, and on a faceted
-//! cylinder or sphere the ideal surface's normal to a small fraction of a facet angle (tested).
+//! within the radius): continuous in the centre, and on a faceted cylinder or sphere the ideal
+//! surface's normal to a small fraction of a facet angle (tested).
 //! The contact point is where that direction meets the nearest wall's distance. A centre
 //! behind the wall keeps the nearest point's direction. Not yet the default: it takes the
 //! worn pockets' rejected steps away, but it moves the reference's life and its convergence in

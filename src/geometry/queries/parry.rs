@@ -42,7 +42,7 @@ impl Tri {
             flat: normal.dot(&ab).abs().max(normal.dot(&ac).abs())
                 + 1e-12 * (ab.norm() + ac.norm()),
             area: mesh.area_of(t),
-            centroid: (a + b + c) / 3.0,
+            centroid: mesh.centroid(t),
             original: t as u32,
         }
     }

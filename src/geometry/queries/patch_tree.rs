@@ -356,8 +356,8 @@ mod tests {
     /// by +-1 um, a groove swept +-20 um). 4000 ball centres per mesh, up to 0.3 mm off the
     /// axis (the scarred pockets: half of them pressed into the scar, +-20 um about its
     /// surface); distances agree to 1e-15 m, and both find nothing when nothing is within the
-    /// ball radius. The overlap direction equals the sum over every
-    /// triangle of the half to 1e-9 of its size (the sums' order differs).
+    /// ball radius. The overlap direction equals the sum over every triangle of the half to
+    /// 1e-9 of its size (the sums' order differs).
     #[test]
     fn patched_search_equals_exhaustive_search() {
         let mut rng = Lcg(12345);
