@@ -1,5 +1,6 @@
 //! The fast path's Jacobian approximation (the linearly implicit integrator's `W`, each
-//! ball's block in cylindrical coordinates bordered by the inner ring) against central
+//! ball's block in cylindrical coordinates bordered by the inner ring, and the cage's block)
+//! against central
 //! differences of the whole right-hand side, on a state of the reference run after three
 //! revolutions (balls in the load zone, on their pockets, the cage on its land).
 
@@ -17,7 +18,14 @@ use std::path::Path;
 /// rows, agree with central differences (steps 0.1 nm, 10 um/s, 2.5e-3 rad/s) to 1e-3 of the
 /// largest entry of the row, except the rows of balls touching their pocket (left out: the
 /// pocket's part is the explicit stages'); the ring's rows to 5 %, as the cage's land, which
-/// the inner ring guides, adds its (explicit) stiffness to them (measured: 3 %).
+/// the inner ring guides, adds its stiffness to them (left out of `W`; measured: 3 %).
+///
+/// The cage's block holds its land contact alone. Its translational rows equal central
+/// differences of the land force alone (`Params::cage_contacts`) over the cage's mass, to 1e-3
+/// of the row's largest entry. Against the whole right-hand side, its radial rows over its
+/// radial position, where the land's stiffness lives (about 2.2e9 1/s^2 times the cage's
+/// mass, a 7.5 kHz ringing), agree to 20 %: the rest is the stiffness of the pockets its balls
+/// touch, which stays explicit (measured 9 to 13 %).
 #[test]
 fn the_fast_paths_jacobian_is_the_race_contacts_derivative() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/reference.toml");
@@ -43,7 +51,7 @@ fn the_fast_paths_jacobian_is_the_race_contacts_derivative() {
     state.pack_in(coordinates, &mut y);
     let t = state.time;
     let structure = eq.jacobian_structure();
-    assert_eq!(structure.blocks.len(), 12);
+    assert_eq!(structure.blocks.len(), 13, "12 balls and the cage");
     assert_eq!(
         structure.border.len(),
         6,
@@ -85,7 +93,7 @@ fn the_fast_paths_jacobian_is_the_race_contacts_derivative() {
     let rb = structure.border.len();
     let mut checked_rows = 0;
     let mut worst = 0.0_f64;
-    for (j, comps) in structure.blocks.iter().enumerate() {
+    for (j, comps) in structure.blocks.iter().enumerate().take(12) {
         let m = comps.len();
         let (b, c) = (w.block(j).to_vec(), w.block_border(j).to_vec());
         for (r, &row) in comps.iter().enumerate() {
@@ -129,6 +137,27 @@ fn the_fast_paths_jacobian_is_the_race_contacts_derivative() {
             );
         }
     }
+    let cage_block = w.block(12).to_vec();
+    let cage_columns = &structure.blocks[12];
+    let worst_land = cage_rows_are_the_land_contacts(&setup, &state, &cage_block);
+    let mut worst_whole = 0.0_f64;
+    for r in [4, 5] {
+        for k in [1, 2] {
+            let (ours, theirs) = (
+                cage_block[r * 9 + k],
+                dense[cage_columns[r]][cage_columns[k]],
+            );
+            let d = (ours - theirs).abs() / theirs.abs();
+            worst_whole = worst_whole.max(d);
+            assert!(
+                d < 0.2,
+                "cage row {r} column {k}: W {ours:e}, right-hand side {theirs:e}"
+            );
+        }
+    }
+    println!(
+        "the cage's block: land contact to {worst_land:.2e}, the whole right-hand side's radial stiffness to {worst_whole:.3}"
+    );
     println!(
         "{checked_rows} ball rows checked (balls on their pockets: {}), worst relative difference {worst:.2e}",
         on_pocket.iter().filter(|&&p| p).count()
@@ -137,4 +166,54 @@ fn the_fast_paths_jacobian_is_the_race_contacts_derivative() {
         checked_rows >= 9 * 6,
         "too few balls off their pockets to check"
     );
+}
+
+/// The largest relative difference between the cage block's translational rows and central
+/// differences of the land contact's force over the cage's mass, each row scaled by its
+/// largest entry (asserted below 1e-3). The block's columns are the cage's centre, velocity
+/// and angular velocity, with steps 0.1 nm, 10 um/s and 5e-4 rad/s.
+fn cage_rows_are_the_land_contacts(
+    setup: &Setup,
+    state: &cagewear::dynamics::State,
+    block: &[f64],
+) -> f64 {
+    let p = &setup.params;
+    let mut pockets = vec![Default::default(); state.balls.len()];
+    let mut faces = Vec::new();
+    let mut force = |s: &cagewear::dynamics::State| {
+        p.cage_contacts(s, &mut pockets, &mut faces).force_on_cage / p.cage_mass
+    };
+    let mut dense = [[0.0; 9]; 3];
+    for c in 0..9 {
+        let step = [1e-10, 1e-10, 1e-10, 1e-5, 1e-5, 1e-5, 5e-4, 5e-4, 5e-4][c];
+        let moved = |sign: f64| {
+            let mut s = state.clone();
+            let target = match c {
+                0..3 => &mut s.cage.position[c],
+                3..6 => &mut s.cage.velocity[c - 3],
+                _ => &mut s.cage.angular_velocity[c - 6],
+            };
+            *target += sign * step;
+            s
+        };
+        let (plus, minus) = (force(&moved(1.0)), force(&moved(-1.0)));
+        for r in 0..3 {
+            dense[r][c] = (plus[r] - minus[r]) / (2.0 * step);
+        }
+    }
+    let mut worst = 0.0_f64;
+    for r in 0..3 {
+        let scale = dense[r].iter().fold(0.0_f64, |a, v| a.max(v.abs()));
+        for c in 0..9 {
+            let (ours, theirs) = (block[(3 + r) * 9 + c], dense[r][c]);
+            let d = (ours - theirs).abs() / scale;
+            worst = worst.max(d);
+            assert!(
+                d < 1e-3,
+                "cage row {}, column {c}: W {ours:e}, land contact {theirs:e}",
+                3 + r
+            );
+        }
+    }
+    worst
 }

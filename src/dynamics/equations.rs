@@ -529,16 +529,18 @@ impl super::integrator::OdeSystem for Equations<'_> {
 
     /// Each ball's own block (its centre, velocity and angular velocity,
     /// [`BALL_STIFF_COMPONENTS`]: the stiffness of its race contacts), bordered by the inner
-    /// ring's translation (and tilt when free), which every ball's inner contact couples to.
+    /// ring's translation (and tilt when free), which every ball's inner contact couples to;
+    /// and, last, the cage's block over the same components of its chunk: the stiffness of its
+    /// land contact, on which the cage rings at about 10 kHz (its coupling to the ring through
+    /// the land is left out of `W`, which a W-method allows).
     fn jacobian_structure(&self) -> JacobianStructure {
         let layout = Layout::new(self.params.ball_count);
         let ring = layout.ring().start;
+        let stiff_of = |start: usize| BALL_STIFF_COMPONENTS.iter().map(|c| start + c).collect();
         JacobianStructure {
             blocks: (0..self.params.ball_count)
-                .map(|j| {
-                    let start = layout.ball(j).start;
-                    BALL_STIFF_COMPONENTS.iter().map(|c| start + c).collect()
-                })
+                .map(|j| stiff_of(layout.ball(j).start))
+                .chain(std::iter::once(stiff_of(layout.cage().start)))
                 .collect(),
             border: (0..ring_border_len(self.params))
                 .map(|c| ring + c)
@@ -547,7 +549,8 @@ impl super::integrator::OdeSystem for Equations<'_> {
     }
 
     /// The race contacts' part of `df/dy` by forward differences ([`ball_race_jacobian`],
-    /// [`ring_columns`]); the pocket and land contacts, far softer, stay explicit.
+    /// [`ring_columns`]) and the land contact's part of the cage's rows
+    /// ([`cage_land_jacobian`]); the pocket contacts, far softer, stay explicit.
     fn jacobian(&mut self, t: f64, y: &[f64], w: &mut Jacobian) -> Result<(), RhsError> {
         let p = self.params;
         self.scratch.unpack_in(self.coordinates, t, y);
@@ -573,6 +576,7 @@ impl super::integrator::OdeSystem for Equations<'_> {
             &motions,
             w,
         );
+        cage_land_jacobian(p, &self.scratch.cage, &motions, w.block(p.ball_count));
         Ok(())
     }
 }
@@ -797,6 +801,56 @@ fn ring_columns(
     }
 }
 
+/// The cage's block `B` (9 x 9, over its centre, velocity and angular velocity, the chunk's
+/// [`BALL_STIFF_COMPONENTS`]): the rates of those components under the land contact alone,
+/// by forward differences ([`cage_rates`]; the exact `d(centre)/dt = velocity` rows come out
+/// of the differences). Its orientation, in no block, is held.
+fn cage_land_jacobian(p: &Params, cage: &Cage, motions: &Motions, block: &mut [f64]) {
+    let m = BALL_STIFF_COMPONENTS.len();
+    let rates = |g: &[f64; 9]| {
+        let pose = Pose {
+            centre: Vector3::new(g[0], g[1], g[2]),
+            velocity: Vector3::new(g[3], g[4], g[5]),
+            angular_velocity: Vector3::new(g[6], g[7], g[8]),
+            rotation: motions.cage.rotation,
+        };
+        let land = cage_land::contact(
+            &pose,
+            &motions.guide_race,
+            &p.guide_faces,
+            &p.land,
+            &p.land_settings,
+        );
+        let (acceleration, angular) =
+            cage_rates(p, &pose, &land.force_on_cage, &land.moment_on_cage);
+        [
+            g[3],
+            g[4],
+            g[5],
+            acceleration.x,
+            acceleration.y,
+            acceleration.z,
+            angular.x,
+            angular.y,
+            angular.z,
+        ]
+    };
+    let (x, v, w) = (cage.position, cage.velocity, cage.angular_velocity);
+    let g: [f64; 9] = [x.x, x.y, x.z, v.x, v.y, v.z, w.x, w.y, w.z];
+    let rates0 = rates(&g);
+    let spin = VELOCITY_STEP / p.land.radius;
+    let (dx, dv) = (POSITION_STEP, VELOCITY_STEP);
+    let steps = [dx, dx, dx, dv, dv, dv, spin, spin, spin];
+    for c in 0..m {
+        let mut moved = g;
+        moved[c] += steps[c];
+        let now = rates(&moved);
+        for r in 0..m {
+            block[r * m + c] = (now[r] - rates0[r]) / steps[c];
+        }
+    }
+}
+
 /// A ball's chunk of the derivative from Cartesian rates to those of the cylindrical
 /// coordinates its state `y` is in: the centre's rates are `y`'s velocities, the velocities'
 /// the polar accelerations of the Cartesian acceleration ([`state::cylindrical_acceleration`]).
@@ -1016,8 +1070,26 @@ fn cage_acceleration(
     }
     force += land.force_on_cage;
     moment += land.moment_on_cage;
+    let (acceleration, angular) = cage_rates(p, pose, &force, &moment);
+    put_body(
+        d,
+        &c.velocity,
+        &acceleration,
+        &quaternion_rate(&c.orientation, &c.angular_velocity),
+        &angular,
+    );
+}
+
+/// The cage's acceleration and angular acceleration (bearing frame) under `force` and `moment`
+/// (about its centre) at `pose`: Newton, and Euler in cage axes.
+fn cage_rates(
+    p: &Params,
+    pose: &Pose,
+    force: &Vector3<f64>,
+    moment: &Vector3<f64>,
+) -> (Vector3<f64>, Vector3<f64>) {
     let to_cage = pose.rotation.transpose();
-    let w_cage = to_cage * c.angular_velocity;
+    let w_cage = to_cage * pose.angular_velocity;
     let inertia = Vector3::new(
         p.cage_axial_inertia,
         p.cage_diametral_inertia,
@@ -1025,13 +1097,7 @@ fn cage_acceleration(
     );
     let h = inertia.component_mul(&w_cage);
     let w_dot = (to_cage * moment - w_cage.cross(&h)).component_div(&inertia);
-    put_body(
-        d,
-        &c.velocity,
-        &(force / p.cage_mass),
-        &quaternion_rate(&c.orientation, &c.angular_velocity),
-        &(pose.rotation * w_dot),
-    );
+    (force / p.cage_mass, pose.rotation * w_dot)
 }
 
 fn ball_motion(ball: &Ball) -> BallMotion {

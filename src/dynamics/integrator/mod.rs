@@ -573,7 +573,7 @@ impl Integrator {
             self.h = h;
             // A W-method stays of its order with a stale W, but a rejection set by a component
             // W holds may mean its stiffness has moved since: retry with W at the step's
-            // start. (One set by an explicit component, a pocket or the cage, would not
+            // start. (One set by an explicit component, such as an orientation, would not
             // change with W.)
             if refresh_w && self.w_age > 0 {
                 self.w_valid = false;

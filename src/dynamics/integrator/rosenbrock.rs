@@ -20,6 +20,17 @@
 //! resolving it: the step is set by the error of what the norm controls, not by the stability
 //! of the stiffest mode. The tests check the order (3 with the exact, a zero and a wrong `W`)
 //! and the damping of a stiff mode at steps far beyond an explicit method's limit.
+//!
+//! **The filtered error estimate.** The embedded solution of order 2 is not L-stable: on
+//! `y' = λ y` with the exact `W` its stability function tends to `R̂(∞) = -0.478` (computed
+//! from the tableau), where the solution's `R(∞) = 0`. So the raw estimate
+//! `Σ (b_i - b̂_i) k_i` of a stiff component is about half of whatever the step damped out,
+//! and a stiff mode the method damps correctly still sets the step. The estimate is therefore
+//! multiplied by `(I - h γ W)^-1` (whose factors the step already holds), as RADAU5 filters its
+//! own (Hairer & Wanner, *Solving ODEs II*, 2nd ed., §IV.8, "Error estimation", after
+//! Shampine): it leaves a component outside `W` (a zero row) and a non-stiff one
+//! (`|h γ λ| << 1`) as it is, and divides a stiff one by `1 - h γ λ`. On the reference
+//! bearing it took 9 % off the steps of the fast loop (cage block in `W`, 40 revolutions).
 
 use super::{Integrator, OdeSystem, Trial};
 
@@ -290,8 +301,21 @@ impl Jacobian {
 /// In-place LU factorisation with partial pivoting of the row-major `m x m` matrix `a`
 /// (Golub & Van Loan, *Matrix Computations*, 4th ed., Algorithm 3.4.1): `P A = L U`, `L`
 /// unit lower below the diagonal, `U` on and above; `pivots[k]` the row swapped with `k`.
-/// `false` when a pivot is zero or not finite.
+/// `false` when a pivot is zero or not finite. The sizes the bearing uses (a body's block of
+/// 9, the ring's border of 6 or 10) get their own copy with the size known to the compiler,
+/// which unrolls its loops (the same arithmetic in the same order).
 fn lu_factor(a: &mut [f64], m: usize, pivots: &mut [usize]) -> bool {
+    match m {
+        9 => lu_factor_sized(a, 9, pivots),
+        6 => lu_factor_sized(a, 6, pivots),
+        10 => lu_factor_sized(a, 10, pivots),
+        _ => lu_factor_sized(a, m, pivots),
+    }
+}
+
+#[inline(always)]
+fn lu_factor_sized(a: &mut [f64], m: usize, pivots: &mut [usize]) -> bool {
+    let (a, pivots) = (&mut a[..m * m], &mut pivots[..m]);
     for k in 0..m {
         let p = (k..m)
             .max_by(|&i, &j| a[i * m + k].abs().total_cmp(&a[j * m + k].abs()))
@@ -319,8 +343,18 @@ fn lu_factor(a: &mut [f64], m: usize, pivots: &mut [usize]) -> bool {
     true
 }
 
-/// Solves `A x = b` in place with the factors of [`lu_factor`].
+/// Solves `A x = b` in place with the factors of [`lu_factor`] (sized as it is).
 fn lu_solve(lu: &[f64], m: usize, pivots: &[usize], b: &mut [f64]) {
+    match m {
+        9 => lu_solve_sized(lu, 9, pivots, b),
+        6 => lu_solve_sized(lu, 6, pivots, b),
+        10 => lu_solve_sized(lu, 10, pivots, b),
+        _ => lu_solve_sized(lu, m, pivots, b),
+    }
+}
+
+#[inline(always)]
+fn lu_solve_sized(lu: &[f64], m: usize, pivots: &[usize], b: &mut [f64]) {
     let (lu, b) = (&lu[..m * m], &mut b[..m]);
     for (k, &p) in pivots[..m].iter().enumerate() {
         b.swap(k, p);
@@ -395,6 +429,8 @@ impl Integrator {
         }
         let e: [f64; 4] = std::array::from_fn(|i| (tab.b[i] - tab.b_hat[i]) / h);
         super::combine(&mut self.err_acc, increments, n, &e);
+        // The filtered estimate (I - h γ W)^-1 e: see the module documentation.
+        self.jacobian.solve(&mut self.err_acc);
         Ok(self.error_norm(y, h))
     }
 }
