@@ -481,6 +481,28 @@ mod tests {
         close(tall(b, &gamma, &g), 0.0, "order 3, W W f");
     }
 
+    /// Reference: the stability functions of the tableau on `y' = λ y` with the exact `W`,
+    /// evaluated from the stage equations at `z = h λ = -1e8`: the solution's `R(∞) = 0`
+    /// (L-stable, Rang & Angermann 2005) to 1e-6, and the embedded solution's
+    /// `R̂(∞) = -0.478` to 1e-3, the value the filtered error estimate (module documentation)
+    /// is built on.
+    #[test]
+    fn the_embedded_solution_is_not_l_stable() {
+        let t = &ROS34PW2;
+        let z = -1e8;
+        let mut k = [0.0; 4];
+        for i in 0..4 {
+            let y_stage = 1.0 + (0..i).map(|j| t.alpha[i][j] * k[j]).sum::<f64>();
+            let coupling: f64 = (0..i).map(|j| t.gamma_below[i][j] * k[j]).sum();
+            k[i] = (z * y_stage + z * coupling) / (1.0 - t.gamma * z);
+        }
+        let r = 1.0 + (0..4).map(|i| t.b[i] * k[i]).sum::<f64>();
+        let r_hat = 1.0 + (0..4).map(|i| t.b_hat[i] * k[i]).sum::<f64>();
+        println!("R(-1e8) = {r:.3e}, R̂(-1e8) = {r_hat:.4}");
+        assert!(r.abs() < 1e-6, "R = {r}");
+        assert!((r_hat + 0.478).abs() < 1e-3, "R̂ = {r_hat}");
+    }
+
     #[test]
     fn lu_solves_a_pivoting_system() {
         // A needs a row swap at once (zero leading entry); x = (1, 2, 3).
