@@ -7,8 +7,10 @@
 //! largest relative change of any per-ball mean when every tolerance is tightened tenfold, and
 //! where the right-hand side's time goes (the balls' contacts against the cage's), with the
 //! pockets as made and with every pocket the worn fixture `meshes/reference/worn-pocket.obj`;
-//! then the resolved path (DOPRI5) and the fast path (ROS34PW2) side by side, new and worn,
-//! each with the pocket contact's normal by the nearest point and by the overlap, and the fast
+//! then the resolved path (DOPRI5) and the fast path (ROS34PW2) side by side, new, with every
+//! pocket worn, and with the bore worn too (`meshes/reference/worn-bore.obj`, the end of a
+//! reference run's life), each with the pocket contact's normal by the nearest point and by
+//! the overlap, and the fast
 //! path's accuracy guard against the resolved one (`-- 200` for the issue's
 //! 200-revolution guard).
 
@@ -150,21 +152,29 @@ fn main() {
     );
     cost_shares("every pocket worn", &worn_pockets, shares_revolutions);
 
-    side_by_side(revolutions, &worn_pockets);
+    let bore = common::repo("meshes/reference/worn-bore.obj");
+    let mut worn_cage = worn_pockets.to_vec();
+    worn_cage.push(format!("cage.land_mesh={:?}", bore.display().to_string()));
+    side_by_side(revolutions, &worn_pockets, &worn_cage);
     guard(revolutions);
 }
 
 /// The resolved path (DOPRI5, Cartesian balls) and the fast path (ROS34PW2, cylindrical
-/// balls), pockets as made and every pocket worn, each with the pocket contact's normal by the
-/// nearest point (the default) and by the overlap; one thread each in turn.
-fn side_by_side(revolutions: f64, worn_pockets: &[String]) {
+/// balls), pockets as made, every pocket worn, and the bore worn as well, each with the pocket
+/// contact's normal by the nearest point (the default) and by the overlap; one thread each in
+/// turn.
+fn side_by_side(revolutions: f64, worn_pockets: &[String], worn_cage: &[String]) {
     println!("side by side, {revolutions} revolutions, one thread (summary statistics only):");
     println!(
         "  {:10} {:8} {:14} {:>8} {:>10} {:>10} {:>12}",
         "path", "pockets", "pocket normal", "rev/s", "steps/rev", "RHS/rev", "Jacobians/rev"
     );
     for (method, path) in [("dopri5", "resolved"), ("ros34pw2", "fast")] {
-        for (pockets, extra) in [("new", &[][..]), ("worn", worn_pockets)] {
+        for (pockets, extra) in [
+            ("new", &[][..]),
+            ("worn", worn_pockets),
+            ("+bore", worn_cage),
+        ] {
             for normal in ["nearest_point", "overlap"] {
                 let mut overrides = vec![
                     format!("integrator.method=\"{method}\""),
