@@ -22,9 +22,8 @@
 //! For the fast path's linearly implicit integrator, [`Equations`] also gives the Jacobian of
 //! the stiff part (`jacobian_structure`, `jacobian`): each ball's race contacts over its
 //! centre, velocity and angular velocity, bordered by the inner ring, and the cage's land
-//! contact over the cage's, by forward differences;
-//! and it can hold the balls' centres in cylindrical coordinates
-//! ([`Equations::in_coordinates`], [`BallCoordinates`]).
+//! contact over the cage's, by forward differences; and it can hold the balls' centres in
+//! cylindrical coordinates ([`Equations::in_coordinates`], [`BallCoordinates`]).
 //!
 //! The derivative is written through [`super::state::Layout`] and the body/ring packers, never
 //! by raw offsets. The last evaluation's contact outputs stay in [`Equations::contacts`] for the
@@ -532,8 +531,8 @@ impl super::integrator::OdeSystem for Equations<'_> {
     /// [`BALL_STIFF_COMPONENTS`]: the stiffness of its race contacts), bordered by the inner
     /// ring's translation (and tilt when free), which every ball's inner contact couples to;
     /// and, last, the cage's block over the same components of its chunk: the stiffness of its
-    /// land contact, on which the cage rings at about 7.5 kHz (`tests/jacobian.rs`; its coupling to the ring through
-    /// the land is left out of `W`, which a W-method allows).
+    /// land contact, on which the cage rings at about 7.5 kHz (`tests/jacobian.rs`; its
+    /// coupling to the ring through the land is left out of `W`, which a W-method allows).
     fn jacobian_structure(&self) -> JacobianStructure {
         let layout = Layout::new(self.params.ball_count);
         let ring = layout.ring().start;
