@@ -10,9 +10,8 @@
 //! then the resolved path (DOPRI5) and the fast path (ROS34PW2) side by side, new, with every
 //! pocket worn, and with the bore worn too (`meshes/reference/worn-bore.obj`, the end of a
 //! reference run's life), each with the pocket contact's normal by the nearest point and by
-//! the overlap, and the fast
-//! path's accuracy guard against the resolved one (`-- 200` for the issue's
-//! 200-revolution guard).
+//! the overlap, and the fast path's accuracy guard against the resolved one (`-- 200` for the
+//! issue's 200-revolution guard).
 
 mod common;
 

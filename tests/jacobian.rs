@@ -1,8 +1,7 @@
 //! The fast path's Jacobian approximation (the linearly implicit integrator's `W`, each
 //! ball's block in cylindrical coordinates bordered by the inner ring, and the cage's block)
-//! against central
-//! differences of the whole right-hand side, on a state of the reference run after three
-//! revolutions (balls in the load zone, on their pockets, the cage on its land).
+//! against central differences of the whole right-hand side, on a state of the reference run
+//! after three revolutions (balls in the load zone, on their pockets, the cage on its land).
 
 use cagewear::dynamics::integrator::{Jacobian, OdeSystem};
 use cagewear::dynamics::observe::MemorySink;

@@ -497,7 +497,7 @@ impl super::integrator::OdeSystem for Equations<'_> {
             &mut self.pocket_memory,
             &mut self.contacts,
         );
-        self.land = land_contact(p, &motions);
+        self.land = land_contact(p, &motions.cage, &motions.guide_race);
         wear_rates(p, &self.contacts, &self.land, &mut self.wear_rates);
 
         for (j, (ball, contacts)) in state.balls.iter().zip(&self.contacts).enumerate() {
@@ -814,13 +814,7 @@ fn cage_land_jacobian(p: &Params, cage: &Cage, motions: &Motions, block: &mut [f
             angular_velocity: Vector3::new(g[6], g[7], g[8]),
             rotation: motions.cage.rotation,
         };
-        let land = cage_land::contact(
-            &pose,
-            &motions.guide_race,
-            &p.guide_faces,
-            &p.land,
-            &p.land_settings,
-        );
+        let land = land_contact(p, &pose, &motions.guide_race);
         let (acceleration, angular) =
             cage_rates(p, &pose, &land.force_on_cage, &land.moment_on_cage);
         [
@@ -951,15 +945,9 @@ fn pocket_contacts(
 }
 
 /// Stage 4, land contact: `cage pose, guiding race => land forces`
-/// ([`crate::interfaces::cage_land`]).
-fn land_contact(p: &Params, motions: &Motions) -> LandOutput {
-    cage_land::contact(
-        &motions.cage,
-        &motions.guide_race,
-        &p.guide_faces,
-        &p.land,
-        &p.land_settings,
-    )
+/// ([`crate::interfaces::cage_land`]); the fast path's Jacobian calls it with moved poses.
+fn land_contact(p: &Params, cage: &Pose, guide_race: &Pose) -> LandOutput {
+    cage_land::contact(cage, guide_race, &p.guide_faces, &p.land, &p.land_settings)
 }
 
 /// Stage 5, wear rates: `contacts, land => worn-volume rates` (m^3/s), each body of each

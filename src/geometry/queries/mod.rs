@@ -80,12 +80,12 @@
 //! that point: the nearest facet's normal. With [`PocketContactNormal::Overlap`]
 //! ([`PocketQuery::with_normal`], the scenario's `ball_pocket.contact_normal = "overlap"`) it
 //! is not the nearest facet's, for this reason: a ball nearly conforming to its wall has its
-//! centre near the wall's centre of curvature (0.125 mm from it in the new reference pocket, micrometres in
-//! a conforming scar), so the facet nearest it changes at small moves of the centre, and with
-//! it the nearest facet's normal, by a whole facet angle (3.75 degrees in the 96-facet
-//! pocket; more on a worn mesh's irregular facets): a jump of the force's direction that the
-//! integrator must resolve at every crossing, and an error of up to half a facet angle
-//! against the ideal surface. The overlap normal is the resultant direction of an
+//! centre near the wall's centre of curvature (0.125 mm from it in the new reference pocket,
+//! micrometres in a conforming scar), so the facet nearest it changes at small moves of the
+//! centre, and with it the nearest facet's normal, by a whole facet angle (3.75 degrees in
+//! the 96-facet pocket; more on a worn mesh's irregular facets): a jump of the force's
+//! direction that the integrator must resolve at every crossing, and an error of up to half
+//! a facet angle against the ideal surface. The overlap normal is the resultant direction of an
 //! elastic-foundation pressure over the wall the ball overlaps (`sum A_i (r^2 - d_i^2) (-n_i)`
 //! over the half's triangles whose centroids are within the radius, `d_i` the centroid's
 //! distance, [`patch_tree::Half::overlap`], by the centroids of the leaves the nodes' bounds put
