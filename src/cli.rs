@@ -95,6 +95,10 @@ enum Command {
         /// Shaft revolutions each path simulates (default: the scenario's run.revolutions).
         #[arg(long)]
         revolutions: Option<f64>,
+        /// Override a value for the fast path only (repeatable), after the `--set`s: to check
+        /// a fast-path setting, e.g. its tolerances, against the resolved reference.
+        #[arg(long = "fast-set", value_name = "KEY=VALUE")]
+        fast_set: Vec<String>,
     },
     /// Write the cage's pocket and guide-surface meshes (OBJ, mm) generated from the scenario.
     Mesh {
@@ -155,7 +159,8 @@ pub fn run() -> i32 {
             input,
             out,
             revolutions,
-        } => guard::guard(&input.scenario, &input.set, revolutions, &out),
+            fast_set,
+        } => guard::guard(&input.scenario, &input.set, &fast_set, revolutions, &out),
         Command::Mesh { input, out } => load(&input).and_then(|s| mesh::mesh(&s, &out)),
         Command::Run { input, out, resume } => {
             load(&input).and_then(|s| run::run(&s, &out, resume, cli.quiet, true))

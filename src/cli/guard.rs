@@ -14,6 +14,8 @@ use std::path::Path;
 #[derive(serde::Serialize)]
 struct GuardReport<'a> {
     revolutions: f64,
+    /// The overrides of the fast path alone (`--fast-set`).
+    fast_set: &'a [String],
     passes: bool,
     checks: &'a [Check],
     fast: &'a DynamicsSummary,
@@ -21,19 +23,22 @@ struct GuardReport<'a> {
 }
 
 /// Runs both paths for `revolutions` (default: the scenario's `run.revolutions`), prints the
-/// checks, writes `out/guard.json`.
+/// checks, writes `out/guard.json`. `set` applies to both paths, `fast_set` to the fast one
+/// only.
 pub fn guard(
     scenario: &Path,
     set: &[String],
+    fast_set: &[String],
     revolutions: Option<f64>,
     out: &Path,
 ) -> Result<(), Failure> {
-    let load = |method: &str| {
+    let load = |method: &str, extra: &[String]| {
         let mut set = set.to_vec();
         set.push(format!("integrator.method=\"{method}\""));
+        set.extend_from_slice(extra);
         cagewear::sweep::load_scenario(scenario, &set).map_err(Failure::input)
     };
-    let (fast, resolved) = (load("ros34pw2")?, load("dopri5")?);
+    let (fast, resolved) = (load("ros34pw2", fast_set)?, load("dopri5", &[])?);
     let revolutions = super::dynamics::revolutions(&fast, revolutions)?;
     create_dir(out)?;
     let summary =
@@ -59,6 +64,7 @@ pub fn guard(
     say_raw!("{}", accuracy_guard::report(&checks));
     let report = GuardReport {
         revolutions,
+        fast_set,
         passes,
         checks: &checks,
         fast: &fast,
