@@ -99,13 +99,22 @@
 //! Only wall points within a ball radius of the centre are searched: a centre that has passed
 //! behind the wall (the nearest triangle faces away from it) is reported with the penetration
 //! `radius + distance` while that distance is below the radius, and not seen beyond.
+//!
+//! **Memory.** The fast loop queries the same ball again and again from centres micrometres
+//! apart (a step's stages, the Jacobian's differences). [`WallMemory`] keeps what the last
+//! search learnt: how clear of every wall the ball was (while it cannot have reached one, no
+//! search), and each half's triangles within twice [`NEAR_MARGIN`] of its nearest distance
+//! (while the ball stays within the margin, only those are searched, and by the triangle
+//! inequality they hold the nearest point). Both give the plain query's result bit for bit.
+//! In worn pockets, where a ball sits within micrometres of tens of leaves, three in four
+//! touching calls are answered from a handful of kept triangles.
 
 use super::GeometryError;
 use super::mesh::Mesh;
 use crate::scenario::{PocketContactNormal, PocketShape};
 use distance::Axis;
 use nalgebra::Vector3;
-use patch_tree::Half;
+use patch_tree::{Half, NearSet};
 
 mod bounds;
 mod distance;
@@ -119,7 +128,7 @@ pub use focal::{
     FOCAL_FIT_TOLERANCE, FOCAL_MIN_VERTICES, FOCAL_REACH, FOCAL_SEED_MERGE, FOCAL_SEED_TOLERANCE,
     MAX_FOCAL_POINTS,
 };
-pub use patch_tree::PATCH_TRIANGLES;
+pub use patch_tree::{NEAR_CAPACITY, PATCH_TRIANGLES};
 
 /// Two contacts whose points are closer than this are one contact, m.
 pub const SAME_POINT_DISTANCE: f64 = 1e-12;
@@ -339,9 +348,11 @@ impl PocketQuery {
         self.search(ball_centre, ball_radius, ball_radius).0
     }
 
-    /// As [`PocketQuery::contacts`], for the same ball again: `memory` holds what the last call
-    /// learnt, and the search is skipped while the ball cannot have reached a wall since
-    /// ([`WallMemory`]). The result is the same as [`PocketQuery::contacts`]'.
+    /// As [`PocketQuery::contacts`], for the same ball again: `memory` holds what the last
+    /// search learnt ([`WallMemory`]). The search is skipped while the ball cannot have
+    /// reached a wall since, and each half's nearest point is sought among the few triangles
+    /// that can hold it while the ball is within [`NEAR_MARGIN`] of where it was searched.
+    /// The result is the same as [`PocketQuery::contacts`]'.
     pub fn contacts_remembering(
         &self,
         memory: &mut WallMemory,
@@ -350,26 +361,57 @@ impl PocketQuery {
     ) -> Contacts {
         let centre = Vector3::from(ball_centre);
         let moved = (centre - Vector3::from(memory.centre)).norm();
-        // NaN (a non-finite centre) fails the test and goes to the search, which rejects it.
+        // NaN (a non-finite centre) fails the tests and goes to the search, which rejects it.
         if memory.clear - moved > ball_radius {
             return Contacts::default();
         }
-        let (out, clear) = self.search(
-            ball_centre,
-            ball_radius,
-            ball_radius * (1.0 + MEMORY_MARGIN),
-        );
+        let look = ball_radius * (1.0 + MEMORY_MARGIN);
+        if moved < NEAR_MARGIN && memory.look == look && memory.near.iter().all(|n| n.is_known()) {
+            let near = &memory.near;
+            return self
+                .search_with(ball_centre, ball_radius, look, |h, c| {
+                    (self.halves[h].nearest_among(&near[h], c, look), 1)
+                })
+                .0;
+        }
+        let mut near = [NearSet::default(); 2];
+        let (out, clear) = self.search_with(ball_centre, ball_radius, look, |h, c| {
+            let (found, leaves, set) =
+                self.halves[h].nearest_keeping(&self.axis, c, look, NEAR_MARGIN);
+            near[h] = set;
+            (found, leaves)
+        });
         *memory = WallMemory {
             centre: ball_centre,
             clear,
+            look,
+            near,
         };
         out
     }
 
-    /// The contacts, searching each half for its nearest point out to `look` (at least the
-    /// radius), and a lower bound on the distance from the centre to every wall point (the
+    /// The contacts, searching each half's tree for its nearest point out to `look` (at least
+    /// the radius), and a lower bound on the distance from the centre to every wall point (the
     /// nearest found, `look` if none, or the broad phase's bound; 0 when not known).
     fn search(&self, ball_centre: [f64; 3], ball_radius: f64, look: f64) -> (Contacts, f64) {
+        self.search_with(ball_centre, ball_radius, look, |h, c| {
+            self.halves[h].nearest(&self.axis, c, look)
+        })
+    }
+
+    /// As [`PocketQuery::search`], each half's nearest point within `look` found by
+    /// `nearest(half, centre)`: (point, original triangle, distance) and the leaves searched.
+    #[allow(
+        clippy::type_complexity,
+        reason = "the nearest-point result of patch_tree::Half::nearest"
+    )]
+    fn search_with(
+        &self,
+        ball_centre: [f64; 3],
+        ball_radius: f64,
+        look: f64,
+        mut nearest: impl FnMut(usize, &Vector3<f64>) -> (Option<(Vector3<f64>, u32, f64)>, u16),
+    ) -> (Contacts, f64) {
         let mut out = Contacts::default();
         if !(ball_centre.iter().all(|x| x.is_finite()) && ball_radius.is_finite()) {
             return (out, 0.0);
@@ -387,7 +429,7 @@ impl PocketQuery {
         // apart by), and the half's overlap direction (zero behind the wall).
         let mut found: [Option<(SurfaceContact, Vector3<f64>)>; 2] = [None; 2];
         for (h, slot) in found.iter_mut().enumerate() {
-            let (nearest, projections) = self.halves[h].nearest(&self.axis, &centre, look);
+            let (nearest, projections) = nearest(h, &centre);
             out.projections = out.projections.saturating_add(projections);
             let Some((point, triangle, distance)) = nearest else {
                 continue;
@@ -465,12 +507,27 @@ impl PocketQuery {
 /// changes no faster than the point moves (it is 1-Lipschitz), so from a centre moved by `d`
 /// every wall point is at least `clear - d` away; while that exceeds the ball radius the ball
 /// touches nothing, and [`PocketQuery::contacts_remembering`] skips the search (exactly: the
-/// result would be empty). The default knows nothing.
+/// result would be empty). While the ball is within [`NEAR_MARGIN`] of `centre`, each half's
+/// nearest point is among the triangles `near` kept (exactly, by the triangle inequality), and
+/// only those are searched. The default knows nothing.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct WallMemory {
     centre: [f64; 3],
     clear: f64,
+    /// How far the search looked (the radius and [`MEMORY_MARGIN`]), m.
+    look: f64,
+    /// Each half's triangles that hold its nearest point from a centre within [`NEAR_MARGIN`]
+    /// of `centre` ([`patch_tree::Half::nearest_keeping`]).
+    near: [NearSet; 2],
 }
+
+/// How far a ball may move from where its pocket was last searched and still have its nearest
+/// points sought among the triangles that search kept ([`WallMemory`]), m. Measured on the
+/// fast path with every pocket and the bore worn (10 revolutions): 0.3, 0.5, 1, 1.5 and 2 um
+/// answer 50, 66, 75, 78 and 72 % of the searched calls from the kept triangles (2.3, 3.3,
+/// 6.4, 10 and 13 of them a half); from 2 um on more than [`NEAR_CAPACITY`] triangles lie
+/// within the margin of a worn scar's nearest point ever more often, and the saving falls.
+pub const NEAR_MARGIN: f64 = 1e-6;
 
 /// How far beyond the ball radius a remembering search looks, as a fraction of the radius (20
 /// um for the reference ball): a ball that clear of the walls is not searched again until it
@@ -551,7 +608,11 @@ mod tests {
 
     /// A remembering query gives exactly what a plain one does, call by call, along random
     /// walks of ball centres (steps of about a micrometre, as between right-hand sides) in the
-    /// new and the scarred pockets, into and out of contact; and it skips searches on the way.
+    /// new and the scarred pockets, into and out of contact, with either contact normal: the
+    /// same points, normals, penetrations and triangles, bit for bit. On the way it skips
+    /// searches (the ball clear of the walls; at least 2000 of the 20000 calls) and answers
+    /// more than half of the touching calls from the triangles the last search kept
+    /// ([`NEAR_MARGIN`]; measured 69 to 70 %).
     #[test]
     fn remembering_query_equals_plain_query() {
         let mut rng = Lcg(99);
@@ -562,38 +623,56 @@ mod tests {
             imperfect_scar(20e-6, 0.0, &mut rngm),
         ];
         for mesh in &meshes {
-            let q =
-                PocketQuery::new(mesh, PocketAxis::for_shape(PocketShape::Cylindrical)).unwrap();
-            let mut memory = WallMemory::default();
-            let (mut skipped, mut touching) = (0, 0);
-            let mut c = Vector3::zeros();
-            for step in 0..20_000 {
-                // From the axis towards the leading wall (+v, where the scars are) until the
-                // ball presses into it, and back; restarted at another axial place.
-                if step % 1000 == 0 {
-                    c = Vector3::new(0.0, 0.0, W_MIN + (W_MAX - W_MIN) * rng.uniform());
+            for normal in [
+                PocketContactNormal::NearestPoint,
+                PocketContactNormal::Overlap,
+            ] {
+                let q = PocketQuery::new(mesh, PocketAxis::for_shape(PocketShape::Cylindrical))
+                    .unwrap()
+                    .with_normal(normal);
+                let mut memory = WallMemory::default();
+                let (mut skipped, mut kept, mut touching) = (0, 0, 0);
+                let mut c = Vector3::zeros();
+                for step in 0..20_000 {
+                    // From the axis towards the leading wall (+v, where the scars are) until
+                    // the ball presses into it, and back; restarted at another axial place.
+                    if step % 1000 == 0 {
+                        c = Vector3::new(0.0, 0.0, W_MIN + (W_MAX - W_MIN) * rng.uniform());
+                    }
+                    let drift = if step % 1000 < 500 { 0.3e-6 } else { -0.3e-6 };
+                    let d = Vector3::new(rng.uniform(), rng.uniform(), rng.uniform())
+                        - Vector3::repeat(0.5);
+                    c += d * 1e-6 + Vector3::new(0.0, drift, 0.0);
+                    let plain = q.contacts(c.into(), RB);
+                    let before = memory;
+                    let remembered = q.contacts_remembering(&mut memory, c.into(), RB);
+                    if before.clear > 0.0 && memory.centre == before.centre {
+                        if remembered.is_empty() {
+                            skipped += 1;
+                        } else {
+                            kept += 1;
+                        }
+                    }
+                    touching += usize::from(!plain.is_empty());
+                    assert_eq!(plain.len(), remembered.len(), "step {step}");
+                    for (a, b) in plain.iter().zip(remembered.iter()) {
+                        assert_eq!(a.point, b.point);
+                        assert_eq!(a.normal, b.normal);
+                        assert_eq!(a.penetration, b.penetration);
+                        assert_eq!(a.triangle, b.triangle);
+                    }
                 }
-                let drift = if step % 1000 < 500 { 0.3e-6 } else { -0.3e-6 };
-                let d = Vector3::new(rng.uniform(), rng.uniform(), rng.uniform())
-                    - Vector3::repeat(0.5);
-                c += d * 1e-6 + Vector3::new(0.0, drift, 0.0);
-                let plain = q.contacts(c.into(), RB);
-                let before = memory;
-                let remembered = q.contacts_remembering(&mut memory, c.into(), RB);
-                if before.clear > 0.0 && memory.centre == before.centre {
-                    skipped += 1;
-                }
-                touching += usize::from(!plain.is_empty());
-                assert_eq!(plain.len(), remembered.len(), "step {step}");
-                for (a, b) in plain.iter().zip(remembered.iter()) {
-                    assert_eq!(a.point, b.point);
-                    assert_eq!(a.penetration, b.penetration);
-                    assert_eq!(a.triangle, b.triangle);
-                }
+                eprintln!(
+                    "{normal:?}: {skipped} of 20000 searches skipped, {kept} answered from kept \
+                     triangles, {touching} calls touching"
+                );
+                assert!(skipped > 2000, "{skipped} searches skipped");
+                assert!(
+                    2 * kept > touching,
+                    "{kept} of {touching} touching calls answered from kept triangles"
+                );
+                assert!(touching > 100, "{touching} calls touching");
             }
-            eprintln!("{skipped} of 20000 searches skipped, {touching} calls touching");
-            assert!(skipped > 2000, "{skipped} searches skipped");
-            assert!(touching > 100, "{touching} calls touching");
         }
     }
 

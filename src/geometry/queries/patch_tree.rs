@@ -21,6 +21,50 @@ pub const PATCH_TRIANGLES: usize = 8;
 /// at most 2^32 triangles make trees at most 31 levels deep.
 const STACK: usize = 40;
 
+/// Most triangles a [`NearSet`] holds.
+pub const NEAR_CAPACITY: usize = 48;
+
+/// Triangles of a half (indices into its `tris`) among which its nearest point from a centre
+/// near where they were found lies ([`Half::nearest_keeping`]); not `known` when there were
+/// more than [`NEAR_CAPACITY`]. The default knows nothing.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct NearSet {
+    known: bool,
+    len: u8,
+    tris: [u32; NEAR_CAPACITY],
+}
+
+impl Default for NearSet {
+    fn default() -> Self {
+        Self {
+            known: false,
+            len: 0,
+            tris: [0; NEAR_CAPACITY],
+        }
+    }
+}
+
+impl NearSet {
+    pub(super) fn is_known(&self) -> bool {
+        self.known
+    }
+
+    fn triangles(&self) -> &[u32] {
+        &self.tris[..self.len as usize]
+    }
+
+    /// Adds triangle `i`; false when full.
+    fn push(&mut self, i: u32) -> bool {
+        if (self.len as usize) < NEAR_CAPACITY {
+            self.tris[self.len as usize] = i;
+            self.len += 1;
+            true
+        } else {
+            false
+        }
+    }
+}
+
 /// A node of a half's tree: its triangles are `tris[range]`; an inner node has two children.
 #[derive(Debug, Clone, Copy)]
 pub(super) struct Node {
@@ -132,29 +176,121 @@ impl Half {
         centre: &Vector3<f64>,
         max_dist: f64,
     ) -> (Option<(Vector3<f64>, u32, f64)>, u16) {
+        self.nearest_widened(axis, centre, max_dist, 0.0, |_, _| {})
+    }
+
+    /// As [`Half::nearest`], and the half's triangles that can hold the nearest point from any
+    /// centre less than `margin` from `centre` ([`NearSet`]): every triangle closer to
+    /// `centre` than `min(distance, max_dist) + 2 margin`. By the triangle inequality the
+    /// nearest triangle from a centre `c` with `|c - centre| < margin` is at most
+    /// `distance + margin` from `c`, so less than `distance + 2 margin` from `centre`; and
+    /// one within `max_dist` of `c` is less than `max_dist + margin` from `centre`. Unknown
+    /// when more than [`NEAR_CAPACITY`] triangles are that close.
+    pub(super) fn nearest_keeping(
+        &self,
+        axis: &Axis,
+        centre: &Vector3<f64>,
+        max_dist: f64,
+        margin: f64,
+    ) -> (Option<(Vector3<f64>, u32, f64)>, u16, NearSet) {
+        let mut kept = [(0u32, 0.0f64); 4 * NEAR_CAPACITY];
+        let mut count = 0usize;
+        let mut overflow = false;
+        let (found, leaves) =
+            self.nearest_widened(axis, centre, max_dist, 2.0 * margin, |i, d2| {
+                if count < kept.len() {
+                    kept[count] = (i, d2);
+                    count += 1;
+                } else {
+                    overflow = true;
+                }
+            });
+        let reach = found.map_or(max_dist, |(_, _, d)| d.min(max_dist)) + 2.0 * margin;
+        let mut set = NearSet::default();
+        if !overflow {
+            for &(i, d2) in &kept[..count] {
+                if d2 < reach * reach && !set.push(i) {
+                    return (found, leaves, NearSet::default());
+                }
+            }
+            set.known = true;
+        }
+        (found, leaves, set)
+    }
+
+    /// The nearest-point search, passing over every triangle and node at or beyond the best
+    /// distance so far plus `widen`, and handing `keep(index in tris, squared distance)` every
+    /// triangle it measures within that.
+    fn nearest_widened(
+        &self,
+        axis: &Axis,
+        centre: &Vector3<f64>,
+        max_dist: f64,
+        widen: f64,
+        mut keep: impl FnMut(u32, f64),
+    ) -> (Option<(Vector3<f64>, u32, f64)>, u16) {
         let mut found = None;
         // Squared distances from here on.
         let mut best2 = max_dist * max_dist;
-        let leaves = self.search_leaves(axis, centre, best2, |tris| {
-            for tri in tris {
+        let limit = |best2: f64| {
+            if widen > 0.0 {
+                let d = best2.sqrt() + widen;
+                d * d
+            } else {
+                best2
+            }
+        };
+        let leaves = self.search_leaves(axis, centre, limit(best2), |first, tris| {
+            for (i, tri) in tris.iter().enumerate() {
                 let ap = centre - tri.a;
                 let height = (tri.normal.dot(&ap).abs() - tri.flat).max(0.0);
-                if height * height >= best2 {
+                let limit2 = limit(best2);
+                if height * height >= limit2 {
                     continue;
                 }
                 let point = tri.nearest(centre);
                 let d2 = (centre - point).norm_squared();
+                if d2 < limit2 {
+                    keep(first + i as u32, d2);
+                }
                 if d2 < best2 {
                     best2 = d2;
                     found = Some((point, tri.original));
                 }
             }
-            best2
+            limit(best2)
         });
         (
             found.map(|(point, t)| (point, t, (point - centre).norm())),
             leaves,
         )
+    }
+
+    /// The point nearest `centre` among the triangles of `set` if closer than `max_dist`, as
+    /// [`Half::nearest`] returns it (the same point when `set` holds the nearest triangle).
+    pub(super) fn nearest_among(
+        &self,
+        set: &NearSet,
+        centre: &Vector3<f64>,
+        max_dist: f64,
+    ) -> Option<(Vector3<f64>, u32, f64)> {
+        let mut found = None;
+        let mut best2 = max_dist * max_dist;
+        for &i in set.triangles() {
+            let tri = &self.tris[i as usize];
+            let ap = centre - tri.a;
+            let height = (tri.normal.dot(&ap).abs() - tri.flat).max(0.0);
+            if height * height >= best2 {
+                continue;
+            }
+            let point = tri.nearest(centre);
+            let d2 = (centre - point).norm_squared();
+            if d2 < best2 {
+                best2 = d2;
+                found = Some((point, tri.original));
+            }
+        }
+        found.map(|(point, t)| (point, t, (point - centre).norm()))
     }
 
     /// The direction of the overlap of a ball of `radius` `r` at `centre` `c` with the half
@@ -176,7 +312,7 @@ impl Half {
     ) -> (Vector3<f64>, u16) {
         let mut sum = Vector3::zeros();
         let r2 = radius * radius;
-        let leaves = self.search_leaves(axis, centre, r2, |tris| {
+        let leaves = self.search_leaves(axis, centre, r2, |_, tris| {
             for tri in tris {
                 let weight = r2 - (centre - tri.centroid).norm_squared();
                 if weight > 0.0 {
@@ -189,14 +325,15 @@ impl Half {
     }
 
     /// Descend the tree from `centre`, nearer child first, and search every leaf whose lower
-    /// bound (squared distance) is below the limit, at first `limit2`: `search(its triangles)`
-    /// returns the limit from then on (no larger). Returns the number of leaves searched.
+    /// bound (squared distance) is below the limit, at first `limit2`: `search(index of its
+    /// first triangle in tris, its triangles)` returns the limit from then on (no larger).
+    /// Returns the number of leaves searched.
     fn search_leaves(
         &self,
         axis: &Axis,
         centre: &Vector3<f64>,
         limit2: f64,
-        mut search: impl FnMut(&[Tri]) -> f64,
+        mut search: impl FnMut(u32, &[Tri]) -> f64,
     ) -> u16 {
         if self.nodes.is_empty() {
             return 0;
@@ -271,7 +408,7 @@ impl Half {
                 None => {
                     leaves = leaves.saturating_add(1);
                     let tris = &self.tris[node.range[0] as usize..node.range[1] as usize];
-                    limit2 = search(tris).min(limit2);
+                    limit2 = search(node.range[0], tris).min(limit2);
                 }
             }
         }
