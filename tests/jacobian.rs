@@ -179,8 +179,11 @@ fn cage_rows_are_the_land_contacts(
     let p = &setup.params;
     let mut pockets = vec![Default::default(); state.balls.len()];
     let mut faces = Vec::new();
+    let mut memory = vec![Default::default(); state.balls.len()];
     let mut force = |s: &cagewear::dynamics::State| {
-        p.cage_contacts(s, &mut pockets, &mut faces).force_on_cage / p.cage_mass
+        p.cage_contacts(s, &mut memory, &mut pockets, &mut faces)
+            .force_on_cage
+            / p.cage_mass
     };
     let mut dense = [[0.0; 9]; 3];
     for c in 0..9 {

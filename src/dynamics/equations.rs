@@ -261,10 +261,12 @@ impl Params {
 
     /// The cage's contacts at `state`, for the step observers: every pocket's contact (into
     /// `pockets`) and the land's, with its touching faces `(face, pressure Pa, sliding m/s)`
-    /// (into `land_faces`, cleared first).
+    /// (into `land_faces`, cleared first). `memory`, one per ball, is what the last call's
+    /// pocket queries learnt (the results do not depend on it, [`WallMemory`]).
     pub fn cage_contacts(
         &self,
         state: &State,
+        memory: &mut [WallMemory],
         pockets: &mut [PocketOutput],
         land_faces: &mut Vec<(u32, f64, f64)>,
     ) -> LandOutput {
@@ -275,11 +277,12 @@ impl Params {
                 velocity: ball.velocity,
                 angular_velocity: ball.angular_velocity,
             };
-            pockets[j] = ball_pocket::contact(
+            pockets[j] = ball_pocket::contact_remembering(
                 &motion,
                 &cage,
                 &self.pocket_frames[j],
                 &self.pocket_queries[j],
+                &mut memory[j],
                 &self.pocket,
             );
         }

@@ -174,6 +174,8 @@ pub fn run(
     let mut pockets =
         vec![crate::interfaces::ball_pocket::PocketOutput::default(); params.ball_count];
     let mut land_faces = Vec::new();
+    let mut pocket_memory =
+        vec![crate::geometry::queries::WallMemory::default(); params.ball_count];
     let mut t = start.time;
     let mut sample_evaluations = 0;
     let t_start = t;
@@ -229,7 +231,12 @@ pub fn run(
             }
             if wants_steps {
                 step_state.unpack_in(coordinates, t, &y);
-                let land = params.cage_contacts(&step_state, &mut pockets, &mut land_faces);
+                let land = params.cage_contacts(
+                    &step_state,
+                    &mut pocket_memory,
+                    &mut pockets,
+                    &mut land_faces,
+                );
                 sink.accepted_step(&StepEvent {
                     time: t,
                     step: t - t_before,
