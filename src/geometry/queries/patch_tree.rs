@@ -267,20 +267,28 @@ impl Half {
     }
 
     /// The point nearest `centre` among the triangles of `set` if closer than `max_dist`, as
-    /// [`Half::nearest`] returns it (the same point when `set` holds the nearest triangle).
+    /// [`Half::nearest`] returns it when `set` holds the nearest triangle; `None` when two of
+    /// them are equally near (they share the point, an edge or a vertex, and the tree's
+    /// order of search, which this does not know, picks the one it reports).
+    #[allow(
+        clippy::type_complexity,
+        reason = "Half::nearest's result, or None for a tie"
+    )]
     pub(super) fn nearest_among(
         &self,
         set: &NearSet,
         centre: &Vector3<f64>,
         max_dist: f64,
-    ) -> Option<(Vector3<f64>, u32, f64)> {
+    ) -> Option<Option<(Vector3<f64>, u32, f64)>> {
         let mut found = None;
+        let mut tie = false;
         let mut best2 = max_dist * max_dist;
         for &i in set.triangles() {
             let tri = &self.tris[i as usize];
             let ap = centre - tri.a;
             let height = (tri.normal.dot(&ap).abs() - tri.flat).max(0.0);
-            if height * height >= best2 {
+            // Strictly, so that a triangle as near as the best is seen.
+            if height * height > best2 {
                 continue;
             }
             let point = tri.nearest(centre);
@@ -288,9 +296,12 @@ impl Half {
             if d2 < best2 {
                 best2 = d2;
                 found = Some((point, tri.original));
+                tie = false;
+            } else if d2 == best2 && found.is_some() {
+                tie = true;
             }
         }
-        found.map(|(point, t)| (point, t, (point - centre).norm()))
+        (!tie).then(|| found.map(|(point, t)| (point, t, (point - centre).norm())))
     }
 
     /// The direction of the overlap of a ball of `radius` `r` at `centre` `c` with the half
@@ -564,6 +575,73 @@ mod tests {
                 searched as f64 / 4000.0
             );
             assert!(found > 1000);
+        }
+    }
+
+    /// The kept triangles hold what the tree would find from any centre within the margin: on
+    /// the new, scarred, noisy and grooved pockets, from 500 centres each (half of them
+    /// pressed into the scar), both halves, margin 1 um, each compared at 20 centres less than
+    /// the margin away: the nearest among the kept triangles equals the tree's bit for bit
+    /// (point, triangle, distance). They must be known (within [`NEAR_CAPACITY`]) for every
+    /// half in contact in the new pocket and two in three in the scars, where a ball pressed
+    /// in is within the margin of more triangles for some centres (measured 71 to 74 %; the
+    /// tree's focal bounds serve those). A tie (two kept triangles as near, sharing the
+    /// point) is left to the tree, whose order of search picks one: at most one answer in
+    /// five (measured 0 to 11 %).
+    #[test]
+    fn kept_triangles_answer_as_the_tree_does() {
+        let mut rng = Lcg(777);
+        let margin = 1e-6;
+        for scar in [
+            None,
+            Some((0.0, 0.0)),
+            Some((0.0, 1e-6)),
+            Some((20e-6, 0.0)),
+        ] {
+            let mesh = match scar {
+                None => cylindrical_pocket(RC, W_MIN, W_MAX, [96, 16]).unwrap(),
+                Some((0.0, 0.0)) => scarred_pocket(),
+                Some((sweep, noise)) => imperfect_scar(sweep, noise, &mut rng),
+            };
+            let q =
+                PocketQuery::new(&mesh, PocketAxis::for_shape(PocketShape::Cylindrical)).unwrap();
+            let (mut touching, mut known, mut answered, mut ties) = (0, 0, 0, 0);
+            for i in 0..500 {
+                let c0 = random_centre(&mut rng, PocketShape::Cylindrical, i % 2 == 0);
+                for h in 0..2 {
+                    let half = &q.halves[h];
+                    let (found, _, near) = half.nearest_keeping(&q.axis, &c0, RB, margin);
+                    if found.is_some_and(|(_, _, d)| d < RB) {
+                        touching += 1;
+                        known += usize::from(near.is_known());
+                    }
+                    if !near.is_known() {
+                        continue;
+                    }
+                    for _ in 0..20 {
+                        let d = Vector3::new(rng.uniform(), rng.uniform(), rng.uniform())
+                            - Vector3::repeat(0.5);
+                        let c = c0 + d.normalize() * 0.99 * margin * rng.uniform();
+                        let tree = half.nearest(&q.axis, &c, RB).0;
+                        if let Some(among) = half.nearest_among(&near, &c, RB) {
+                            assert_eq!(tree, among, "{scar:?} {c0:?} half {h}");
+                            answered += 1;
+                        } else {
+                            ties += 1;
+                        }
+                    }
+                }
+            }
+            println!(
+                "scar {scar:?}: kept triangles known for {known} of {touching} touching halves; \
+                 {answered} answered from them, {ties} ties left to the tree"
+            );
+            let share = if scar.is_none() { 1.0 } else { 2.0 / 3.0 };
+            assert!(
+                touching > 100 && known as f64 >= share * touching as f64,
+                "{known} of {touching}"
+            );
+            assert!(ties * 5 <= answered, "{ties} ties, {answered} answered");
         }
     }
 
