@@ -42,10 +42,13 @@ fn the_fast_path_keeps_the_resolved_answers() {
 /// `guard.json` saying it passes at the default tolerances; at tolerances a hundred times
 /// looser (both paths) the fast path's per-ball means move by far more than 1 % and the
 /// command says which checks fail and that the scenario should keep `dopri5`, exit status 3.
+/// An override for the fast path alone (`--fast-set integrator.max_step_s=1e-6`) reaches it
+/// alone: its longest step is 1 us, the resolved path's longer (about 2.5 us), and
+/// `guard.json` lists it.
 #[test]
 fn the_guard_command_says_whether_the_fast_path_holds() {
     let dir = std::env::temp_dir().join(format!("cagewear-guard-{}", std::process::id()));
-    let guard = |extra: &[String]| {
+    let guard_with = |extra: &[String], fast_only: &[String]| {
         let mut cmd = std::process::Command::new(env!("CARGO_BIN_EXE_cagewear"));
         cmd.arg("guard")
             .arg(common::reference())
@@ -54,8 +57,12 @@ fn the_guard_command_says_whether_the_fast_path_holds() {
         for s in extra {
             cmd.args(["--set", s]);
         }
+        for s in fast_only {
+            cmd.args(["--fast-set", s]);
+        }
         cmd.output().unwrap()
     };
+    let guard = |extra: &[String]| guard_with(extra, &[]);
     let ok = guard(&[]);
     assert_eq!(
         ok.status.code(),
@@ -97,5 +104,18 @@ fn the_guard_command_says_whether_the_fast_path_holds() {
         stderr.contains("per-ball mean") && stderr.contains("dopri5"),
         "{stderr}"
     );
+    let shorter = ["integrator.max_step_s=1e-6".to_string()];
+    let fast_only = guard_with(&[], &shorter);
+    assert!(
+        matches!(fast_only.status.code(), Some(0 | 3)),
+        "{}",
+        String::from_utf8_lossy(&fast_only.stderr)
+    );
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("guard.json")).unwrap()).unwrap();
+    assert_eq!(json["fast_set"], serde_json::json!(shorter));
+    let longest = |path: &str| json[path]["integrator"]["max_step_s"].as_f64().unwrap();
+    assert!(longest("fast") <= 1e-6, "{}", longest("fast"));
+    assert!(longest("resolved") > 1e-6, "{}", longest("resolved"));
     let _ = std::fs::remove_dir_all(&dir);
 }
