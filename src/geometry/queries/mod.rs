@@ -92,9 +92,14 @@
 //! within the radius): continuous in the centre, and on a faceted cylinder or sphere the ideal
 //! surface's normal to a small fraction of a facet angle (tested).
 //! The contact point is where that direction meets the nearest wall's distance. A centre
-//! behind the wall keeps the nearest point's direction. Not yet the default: it takes the
-//! worn pockets' rejected steps away, but it moves the reference's life and its convergence in
-//! the slow step by more than their tests allow, unexplained so far (issue 15's note).
+//! behind the wall keeps the nearest point's direction. Not the default: it takes the worn
+//! pockets' rejected steps away, but its direction is not the gradient of the depth it is
+//! paired with (the nearest point's), so the force is not conservative: a ball going round in
+//! contact gains or loses work (test `the_nearest_point_contact_force_is_conservative`: 4.6e-4
+//! of `sum |F| |dl|` around a 5 um loop, against 5e-8 for the nearest point's). On the resolved
+//! path the reference's life then scatters five times as much (sd 4.4 % over eight runs,
+//! against 0.9 %; issue 15's note). A continuous normal that is also conservative needs the
+//! depth and the direction from one energy, such as the elastic foundation's over the overlap.
 //!
 //! Only wall points within a ball radius of the centre are searched: a centre that has passed
 //! behind the wall (the nearest triangle faces away from it) is reported with the penetration
@@ -677,6 +682,63 @@ mod tests {
                     "{kept} of {touching} touching calls answered from kept triangles"
                 );
                 assert!(touching > 100, "{touching} calls touching");
+            }
+        }
+    }
+
+    /// Energy (a conservation law): a contact force `delta^1.5 (-normal)` (Hertz-like in the
+    /// depth) of the nearest-point normal is minus the gradient of `delta^2.5 / 2.5`, the depth
+    /// being `radius - distance to the wall`, so its work around a closed loop vanishes. Loops
+    /// of the ball centre pressed 10 um into the 96 x 16 reference pocket's wall, off the
+    /// symmetry of a facet (0.9 degrees from a facet's middle), radii 5 and 50 um, 80 000
+    /// midpoint segments: the loop work over `sum |F| |dl|` is below 1e-6 (measured 5.4e-8 and
+    /// 1.4e-7, falling as the loop is refined: 1.1e-6 and 1.2e-5 at 5000 segments). The
+    /// overlap normal, printed for the record, gives 4.6e-4 and 4.9e-5 at any refinement: its
+    /// direction is not the depth's gradient, so the force it makes with the nearest point's
+    /// depth is not conservative, and a ball going round in contact gains or loses energy
+    /// (issue 15's note).
+    #[test]
+    fn the_nearest_point_contact_force_is_conservative() {
+        let mesh = cylindrical_pocket(RC, W_MIN, W_MAX, [96, 16]).unwrap();
+        for normal in [
+            PocketContactNormal::NearestPoint,
+            PocketContactNormal::Overlap,
+        ] {
+            let q = PocketQuery::new(&mesh, PocketAxis::for_shape(PocketShape::Cylindrical))
+                .unwrap()
+                .with_normal(normal);
+            let force = |c: Vector3<f64>| -> Vector3<f64> {
+                q.contacts(c.into(), RB)
+                    .iter()
+                    .map(|k| -k.penetration.powf(1.5) * v(k.normal))
+                    .sum()
+            };
+            for loop_radius in [5e-6, 50e-6] {
+                let a = f64::to_radians(90.0 + 0.9);
+                let radial = Vector3::new(a.cos(), a.sin(), 0.0);
+                let tangent = Vector3::new(-a.sin(), a.cos(), 0.0);
+                // Pressed 10 um in beyond the loop's radius: in contact all round.
+                let c0 = radial * (RC - RB + 10e-6 + loop_radius) + Vector3::z() * 0.1 * MM;
+                let n = 80_000;
+                let at = |t: f64| {
+                    let theta = std::f64::consts::TAU * t / n as f64;
+                    c0 + loop_radius * (theta.cos() * radial + theta.sin() * tangent)
+                };
+                let (mut work, mut scale) = (0.0, 0.0);
+                for i in 0..n {
+                    let (p0, p1) = (at(i as f64), at(i as f64 + 1.0));
+                    let f = force(at(i as f64 + 0.5));
+                    work += f.dot(&(p1 - p0));
+                    scale += f.norm() * (p1 - p0).norm();
+                }
+                let ratio = work / scale;
+                println!(
+                    "{normal:?}, loop radius {:.0} um: loop work / sum |F| |dl| = {ratio:.3e}",
+                    loop_radius * 1e6
+                );
+                if normal == PocketContactNormal::NearestPoint {
+                    assert!(ratio.abs() < 1e-6, "{ratio}");
+                }
             }
         }
     }
