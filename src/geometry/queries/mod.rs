@@ -114,7 +114,9 @@
 //! is left to the tree, whose order of search picks the triangle reported). Both give the
 //! plain query's result bit for bit.
 //! In worn pockets, where a ball sits within micrometres of tens of leaves, three in four
-//! touching calls are answered from a handful of kept triangles.
+//! touching calls could be answered from a handful of kept triangles, but ties are frequent
+//! there and go to the tree, which leaves little of the gain (issue 15's note: a tie rule by
+//! triangle index keeps it, and waits for the slow-step tests to compare replicate means).
 
 use super::GeometryError;
 use super::mesh::Mesh;
