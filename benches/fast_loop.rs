@@ -174,7 +174,7 @@ fn side_by_side(revolutions: f64, worn_pockets: &[String], worn_cage: &[String])
             ("worn", worn_pockets),
             ("+bore", worn_cage),
         ] {
-            for normal in ["nearest_point", "overlap"] {
+            for normal in ["nearest_point", "overlap", "soft_nearest"] {
                 let mut overrides = vec![
                     format!("integrator.method=\"{method}\""),
                     format!("ball_pocket.contact_normal=\"{normal}\""),

@@ -142,13 +142,16 @@ fn contact_with(
         let v_cage = cage.velocity + cage.angular_velocity.cross(&wall);
         let v_rel = v_ball - v_cage;
         // The approach grows at the ball's speed along n relative to the wall point.
-        let load = damped_hertz::normal_load(
-            settings.stiffness,
-            c.penetration,
-            v_rel.dot(&n),
-            settings.damping_ratio,
-            settings.ball_mass,
-        );
+        // The depth's gradient scales the law's load so that the force is the gradient of the
+        // contact's energy (`SurfaceContact::depth_gradient`).
+        let load = c.depth_gradient
+            * damped_hertz::normal_load(
+                settings.stiffness,
+                c.penetration,
+                v_rel.dot(&n),
+                settings.damping_ratio,
+                settings.ball_mass,
+            );
         if load <= 0.0 {
             continue;
         }

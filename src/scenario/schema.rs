@@ -334,6 +334,10 @@ pub enum PocketContactNormal {
     /// Not yet the default: it changes the reference's life and the slow step's convergence
     /// (issue 15's note).
     Overlap,
+    /// The nearest point softened: depth and direction from one soft-min distance to the
+    /// triangles near the nearest point (the force the gradient of one energy, so
+    /// conservative), continuous across facets.
+    SoftNearest,
 }
 
 /// Cage/guide-land contact: constant (Coulomb) friction.

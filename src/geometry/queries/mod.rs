@@ -98,8 +98,23 @@
 //! contact gains or loses work (test `the_nearest_point_contact_force_is_conservative`: 4.6e-4
 //! of `sum |F| |dl|` around a 5 um loop, against 5e-8 for the nearest point's). On the resolved
 //! path the reference's life then scatters five times as much (sd 4.4 % over eight runs,
-//! against 0.9 %; issue 15's note). A continuous normal that is also conservative needs the
-//! depth and the direction from one energy, such as the elastic foundation's over the overlap.
+//! against 0.9 %; issue 15's note).
+//!
+//! **The soft-min normal** ([`PocketContactNormal::SoftNearest`]) is continuous and
+//! conservative: depth and direction come from one function of the centre `c`, the soft-min
+//! distance `d_s = m - e ln sum_i exp(-(d_i - m) / e)` over the half's triangles (`d_i` the
+//! distance to triangle `i`, `m` the smallest, `e` = [`SOFT_LENGTH`], summed over the
+//! triangles within [`SOFT_WINDOW_LENGTHS`] lengths of `m`, [`patch_tree::Half::soft_sums`]).
+//! The penetration is `radius - d_s`, the normal minus its gradient's direction (the
+//! weighted mean of the triangles' unit directions from their nearest points), and the load
+//! the contact law's times the gradient's length ([`SurfaceContact::depth_gradient`]), so the
+//! force is minus the gradient of the law's energy of `d_s`: its work round a loop is zero to
+//! rounding (1e-12 of `sum |F| |dl|`, tested). Where one triangle is nearest by more than a
+//! few `e` it is the nearest point's contact; where several are about as near the direction
+//! turns smoothly from one to the next, and the depth is deeper by at most `e ln(n)` for `n`
+//! of them. A ball reaches a wall when `d_s` is below its radius (the search looks that far
+//! beyond the radius), so the force grows from zero. One contact region over both halves
+//! sums both halves' triangles.
 //!
 //! Only wall points within a ball radius of the centre are searched: a centre that has passed
 //! behind the wall (the nearest triangle faces away from it) is reported with the penetration
@@ -123,7 +138,7 @@ use super::mesh::Mesh;
 use crate::scenario::{PocketContactNormal, PocketShape};
 use distance::Axis;
 use nalgebra::Vector3;
-use patch_tree::{Half, NearSet};
+use patch_tree::{Half, NearSet, SoftSums};
 
 mod bounds;
 mod distance;
@@ -183,6 +198,11 @@ pub struct SurfaceContact {
     /// When the centre has passed behind the wall (the nearest triangle faces away from it),
     /// `ball_radius + distance`.
     pub penetration: f64,
+    /// The length of the penetration's gradient in the ball centre: 1, but for the soft-min
+    /// normal ([`PocketContactNormal::SoftNearest`]), where it is the length of a weighted
+    /// mean of unit directions (0.97 to 1): its conservative force is the contact law's load
+    /// of the penetration times this, along `-normal`.
+    pub depth_gradient: f64,
     /// Index of the triangle in the original mesh.
     pub triangle: u32,
 }
@@ -327,6 +347,16 @@ impl PocketQuery {
         Self { normal, ..self }
     }
 
+    /// How far beyond the ball radius a wall point can still touch, m: the soft-min's window
+    /// for [`PocketContactNormal::SoftNearest`] (its distance is at most that below the
+    /// nearest point's), 0 otherwise.
+    fn soft_reach(&self) -> f64 {
+        match self.normal {
+            PocketContactNormal::SoftNearest => SOFT_WINDOW_LENGTHS * SOFT_LENGTH,
+            _ => 0.0,
+        }
+    }
+
     /// The broad-phase bound: the smallest distance from the axis to any triangle, m.
     pub fn reach_bound(&self) -> f64 {
         self.reach_bound
@@ -354,7 +384,8 @@ impl PocketQuery {
     /// without searching a triangle, when the broad phase shows the ball cannot reach a wall;
     /// empty also for a non-finite centre or radius. No heap allocation.
     pub fn contacts(&self, ball_centre: [f64; 3], ball_radius: f64) -> Contacts {
-        self.search(ball_centre, ball_radius, ball_radius).0
+        self.search(ball_centre, ball_radius, ball_radius + self.soft_reach())
+            .0
     }
 
     /// As [`PocketQuery::contacts`], for the same ball again: `memory` holds what the last
@@ -371,7 +402,7 @@ impl PocketQuery {
         let centre = Vector3::from(ball_centre);
         let moved = (centre - Vector3::from(memory.centre)).norm();
         // NaN (a non-finite centre) fails the tests and goes to the search, which rejects it.
-        if memory.clear - moved > ball_radius {
+        if memory.clear - moved > ball_radius + self.soft_reach() {
             return Contacts::default();
         }
         let look = ball_radius * (1.0 + MEMORY_MARGIN);
@@ -438,8 +469,9 @@ impl PocketQuery {
         }
         let mut clear = look;
         // Each half's contact by its nearest point (its direction, as the regions are told
-        // apart by), and the half's overlap direction (zero behind the wall).
-        let mut found: [Option<(SurfaceContact, Vector3<f64>)>; 2] = [None; 2];
+        // apart by), and the half's overlap direction (zero behind the wall) or its soft-min
+        // sums (in front of the wall).
+        let mut found: [Option<(SurfaceContact, Vector3<f64>, Option<SoftSums>)>; 2] = [None; 2];
         for (h, slot) in found.iter_mut().enumerate() {
             let (nearest, projections) = nearest(h, &centre);
             out.projections = out.projections.saturating_add(projections);
@@ -447,8 +479,8 @@ impl PocketQuery {
                 continue;
             };
             clear = clear.min(distance);
-            // Only points within the radius touch (a centre behind a wall is seen from there).
-            if distance >= ball_radius {
+            // Only points within the reach touch (a centre behind a wall is seen from there).
+            if distance >= ball_radius + self.soft_reach() {
                 continue;
             }
             let face = self.normals[triangle as usize];
@@ -463,41 +495,65 @@ impl PocketQuery {
             } else {
                 (-face, ball_radius, false)
             };
-            let overlap = if in_front && self.normal == PocketContactNormal::Overlap {
-                let (overlap, more) = self.halves[h].overlap(&self.axis, &centre, ball_radius);
-                out.projections = out.projections.saturating_add(more);
-                overlap
-            } else {
-                Vector3::zeros()
+            let mut contact = SurfaceContact {
+                point: point.into(),
+                normal: normal.into(),
+                penetration,
+                depth_gradient: 1.0,
+                triangle,
             };
-            if penetration > 0.0 {
-                let contact = SurfaceContact {
-                    point: point.into(),
-                    normal: normal.into(),
-                    penetration,
-                    triangle,
-                };
-                *slot = Some((contact, overlap));
+            let (overlap, sums) = match self.normal {
+                PocketContactNormal::NearestPoint => (Vector3::zeros(), None),
+                PocketContactNormal::Overlap if in_front => {
+                    let (overlap, more) = self.halves[h].overlap(&self.axis, &centre, ball_radius);
+                    out.projections = out.projections.saturating_add(more);
+                    (overlap, None)
+                }
+                PocketContactNormal::SoftNearest if in_front => {
+                    let (sums, more) = self.halves[h].soft_sums(
+                        &self.axis,
+                        &centre,
+                        distance,
+                        SOFT_LENGTH,
+                        self.soft_reach(),
+                    );
+                    out.projections = out.projections.saturating_add(more);
+                    soften(&mut contact, &centre, ball_radius, &sums);
+                    (Vector3::zeros(), Some(sums))
+                }
+                _ => (Vector3::zeros(), None),
+            };
+            if contact.penetration > 0.0 && (in_front || distance < ball_radius) {
+                *slot = Some((contact, overlap, sums));
             }
         }
         // One region (the deeper contact kept, its direction the overlap over both halves,
-        // which a contact on the seam v = 0 spans) or two, each its half's overlap.
-        let regions: [Option<(SurfaceContact, Vector3<f64>)>; 2] = match found {
-            [Some((a, oa)), Some((b, ob))] => {
+        // which a contact on the seam v = 0 spans, or the soft-min over both) or two, each its
+        // half's.
+        let regions: [Option<(SurfaceContact, Vector3<f64>, Option<SoftSums>)>; 2] = match found {
+            [Some((a, oa, sa)), Some((b, ob, sb))] => {
                 let same_point =
                     (Vector3::from(a.point) - Vector3::from(b.point)).norm() <= SAME_POINT_DISTANCE;
                 let facing_apart =
                     Vector3::from(a.normal).dot(&Vector3::from(b.normal)) <= SAME_CONTACT_COSINE;
                 if same_point || !facing_apart {
-                    let deeper = if b.penetration > a.penetration { b } else { a };
-                    [Some((deeper, oa + ob)), None]
+                    let mut deeper = if b.penetration > a.penetration { b } else { a };
+                    if let (Some(sa), Some(sb)) = (sa, sb) {
+                        soften(
+                            &mut deeper,
+                            &centre,
+                            ball_radius,
+                            &sa.merged(&sb, SOFT_LENGTH),
+                        );
+                    }
+                    [Some((deeper, oa + ob, None)), None]
                 } else {
                     found
                 }
             }
             _ => found,
         };
-        for (mut contact, overlap) in regions.into_iter().flatten() {
+        for (mut contact, overlap, _) in regions.into_iter().flatten() {
             // The overlap's resultant direction, and the contact point where it meets the
             // nearest wall's distance; with no centroid inside the ball (a grazing touch,
             // lighter than a facet's sagitta) or the centre behind the wall, the nearest
@@ -512,6 +568,23 @@ impl PocketQuery {
         }
         (out, clear)
     }
+}
+
+/// The contact of a ball of `radius` at `centre` by the soft-min distance `d_s` of the sums
+/// (the [module docs](self), "Contact normal"): penetration `radius - d_s` (not positive when
+/// the soft-min does not reach the ball), normal minus the gradient's direction, the
+/// gradient's length, the point `d_s` along the normal; the triangle stays the nearest
+/// point's. Where the gradient vanishes (the
+/// centre on the wall), the nearest point's normal.
+fn soften(contact: &mut SurfaceContact, centre: &Vector3<f64>, radius: f64, sums: &SoftSums) {
+    let d = sums.distance(SOFT_LENGTH);
+    contact.penetration = radius - d;
+    let gradient = sums.gradient / sums.sum;
+    if let Some(g) = gradient.try_normalize(f64::MIN_POSITIVE) {
+        contact.normal = (-g).into();
+        contact.depth_gradient = gradient.norm();
+    }
+    contact.point = (centre + d * Vector3::from(contact.normal)).into();
 }
 
 /// What a query learnt of the walls around a ball centre, for the next query of the same ball:
@@ -540,6 +613,21 @@ pub struct WallMemory {
 /// 6.4, 10 and 13 of them a half); from 2 um on more than [`NEAR_CAPACITY`] triangles lie
 /// within the margin of a worn scar's nearest point ever more often, and the saving falls.
 pub const NEAR_MARGIN: f64 = 1e-6;
+
+/// The soft-min's length `e` for [`PocketContactNormal::SoftNearest`], m (the
+/// [module docs](self), "Contact normal"): the depth is at most `e ln(n)` deeper than the
+/// nearest point's where `n` triangles are about as near (0.07 um on a quad's diagonal, 0.14
+/// um where two facets of quads meet), against the 2.2 um by which the 96-facet reference
+/// pocket's facets stand inside the ideal cylinder; and the direction turns from one facet's
+/// normal to the next over a band of the centre's positions about `3 e / (s a)` wide in angle
+/// (`s` the centre's distance from the facets' centre of curvature, `a` the facet angle):
+/// about 2 degrees of the 3.75-degree facets for a ball 5 um into the new reference pocket.
+pub const SOFT_LENGTH: f64 = 0.1e-6;
+
+/// The soft-min sums over the triangles within this many [`SOFT_LENGTH`]s of the nearest
+/// distance: a triangle enters at the weight `exp(-20)`, 2e-9 of the nearest's, so the depth
+/// and the direction are continuous to that.
+pub const SOFT_WINDOW_LENGTHS: f64 = 20.0;
 
 /// How far beyond the ball radius a remembering search looks, as a fraction of the radius (20
 /// um for the reference ball): a ball that clear of the walls is not searched again until it
@@ -583,6 +671,7 @@ mod tests {
         for (normal, tolerance) in [
             (PocketContactNormal::NearestPoint, facet),
             (PocketContactNormal::Overlap, 0.1 * facet),
+            (PocketContactNormal::SoftNearest, 0.5 * facet),
         ] {
             let q = q.clone().with_normal(normal);
             for dir in [
@@ -638,6 +727,7 @@ mod tests {
             for normal in [
                 PocketContactNormal::NearestPoint,
                 PocketContactNormal::Overlap,
+                PocketContactNormal::SoftNearest,
             ] {
                 let q = PocketQuery::new(mesh, PocketAxis::for_shape(PocketShape::Cylindrical))
                     .unwrap()
@@ -700,11 +790,12 @@ mod tests {
     /// depth is not conservative, and a ball going round in contact gains or loses energy
     /// (issue 15's note).
     #[test]
-    fn the_nearest_point_contact_force_is_conservative() {
+    fn the_nearest_point_and_soft_min_forces_are_conservative() {
         let mesh = cylindrical_pocket(RC, W_MIN, W_MAX, [96, 16]).unwrap();
         for normal in [
             PocketContactNormal::NearestPoint,
             PocketContactNormal::Overlap,
+            PocketContactNormal::SoftNearest,
         ] {
             let q = PocketQuery::new(&mesh, PocketAxis::for_shape(PocketShape::Cylindrical))
                 .unwrap()
@@ -712,7 +803,7 @@ mod tests {
             let force = |c: Vector3<f64>| -> Vector3<f64> {
                 q.contacts(c.into(), RB)
                     .iter()
-                    .map(|k| -k.penetration.powf(1.5) * v(k.normal))
+                    .map(|k| -k.depth_gradient * k.penetration.powf(1.5) * v(k.normal))
                     .sum()
             };
             for loop_radius in [5e-6, 50e-6] {
@@ -738,10 +829,85 @@ mod tests {
                     "{normal:?}, loop radius {:.0} um: loop work / sum |F| |dl| = {ratio:.3e}",
                     loop_radius * 1e6
                 );
-                if normal == PocketContactNormal::NearestPoint {
+                if normal != PocketContactNormal::Overlap {
                     assert!(ratio.abs() < 1e-6, "{ratio}");
                 }
             }
+        }
+    }
+
+    /// The soft-min contact's normal is its depth's gradient direction (what makes its force
+    /// conservative) and its depth the nearest point's within the soft-min's bound: at 3000
+    /// centres pressed 0 to 10 um into the new and the scarred pocket (random directions within
+    /// 40 degrees of +v and along w), the central difference of the penetration (step 1 nm) is
+    /// parallel to the normal within 1e-4 rad (the differences' error, `h^2` times the
+    /// curvature of the soft-min's weights, `1 / SOFT_LENGTH`: about 1e-5 ... 1e-4) and not
+    /// longer than 1 (a mean of unit gradients), as long as the contact's `depth_gradient`
+    /// (1e-4, as the angle), and not shorter than 0.95 (measured 0.9994 in the new pocket,
+    /// 0.969 in the scarred one, whose triangles' nearest points lie in directions further
+    /// apart); and the
+    /// penetration exceeds the nearest point's by at least 0 and at most `SOFT_LENGTH
+    /// ln(NEAR_CAPACITY)` (48 equally near triangles; measured below).
+    #[test]
+    fn the_soft_min_normal_is_its_depths_gradient() {
+        let mut rng = Lcg(17);
+        for mesh in [
+            cylindrical_pocket(RC, W_MIN, W_MAX, [96, 16]).unwrap(),
+            scarred_pocket(),
+        ] {
+            let axis = PocketAxis::for_shape(PocketShape::Cylindrical);
+            let soft = PocketQuery::new(&mesh, axis)
+                .unwrap()
+                .with_normal(PocketContactNormal::SoftNearest);
+            let nearest = PocketQuery::new(&mesh, axis).unwrap();
+            let (mut worst_angle, mut shortest, mut deepest) = (0.0f64, 1.0f64, 0.0f64);
+            let mut checked = 0;
+            for _ in 0..3000 {
+                let phi = f64::to_radians(90.0 + 80.0 * (rng.uniform() - 0.5));
+                let dir = Vector3::new(phi.cos(), phi.sin(), 0.0);
+                let w = W_MIN + 0.2 * MM + (W_MAX - W_MIN - 0.4 * MM) * rng.uniform();
+                // Pressed in from the new wall's distance: the scar's floor is farther.
+                let c = dir * (RC - RB + 10e-6 * rng.uniform()) + Vector3::z() * w;
+                let depth = |c: Vector3<f64>| -> Option<(f64, Vector3<f64>)> {
+                    let k = soft.contacts(c.into(), RB);
+                    (k.len() == 1).then(|| (k[0].penetration, v(k[0].normal)))
+                };
+                let Some((p, n)) = depth(c) else { continue };
+                let length = soft.contacts(c.into(), RB)[0].depth_gradient;
+                let h = 1e-9;
+                let mut grad = Vector3::zeros();
+                let mut complete = true;
+                for i in 0..3 {
+                    let e = Vector3::ith(i, h);
+                    match (depth(c + e), depth(c - e)) {
+                        (Some((a, _)), Some((b, _))) => grad[i] = (a - b) / (2.0 * h),
+                        _ => complete = false,
+                    }
+                }
+                if !complete {
+                    continue;
+                }
+                checked += 1;
+                worst_angle = worst_angle.max(grad.angle(&n));
+                assert!((grad.norm() - length).abs() < 1e-4, "{grad:?}, {length}");
+                shortest = shortest.min(grad.norm());
+                assert!(grad.norm() < 1.0 + 1e-6, "{grad:?} at {c:?}");
+                let plain = nearest.contacts(c.into(), RB);
+                let plain_depth = plain.first().map_or(0.0, |k| k.penetration);
+                let excess = p - plain_depth;
+                deepest = deepest.max(excess);
+                assert!(
+                    excess >= -1e-15 && excess <= SOFT_LENGTH * (NEAR_CAPACITY as f64).ln(),
+                    "{p} against {plain_depth} at {c:?}"
+                );
+            }
+            eprintln!(
+                "{checked} centres: gradient within {worst_angle:.2e} rad of the normal, \
+                 |gradient| at least {shortest:.6}, depth at most {deepest:.3e} m deeper"
+            );
+            assert!(checked > 1000, "{checked}");
+            assert!(worst_angle < 1e-4, "{worst_angle}");
+            assert!(shortest > 0.95, "{shortest}");
         }
     }
 
@@ -787,19 +953,21 @@ mod tests {
         ));
     }
 
-    /// The overlap's contact normal follows the ideal surface the mesh facets, continuously.
-    /// A ball in the 96 x 16 cylindrical pocket and in the 96 x 16 spherical one, its centre
+    /// The overlap's and the soft-min's contact normals follow the ideal surface the mesh
+    /// facets, continuously. A ball in the 96 x 16 cylindrical pocket and in the 96 x 16 spherical one, its centre
     /// offset from the axis by `R_c - R_b + delta` (the ideal surface's penetration `delta`,
     /// 5 um as at a few newtons, and 1 um) along directions swept over 20 degrees about +v
     /// (the leading wall) in 4000 steps of 0.005 degrees, the spherical pocket's tilted 5
     /// degrees out of the u-v plane: the ideal normal is the offset direction (the nearest
     /// facet's normal is up to half a facet angle, 1.875 degrees, from it, and jumps by 3.75
     /// degrees). Measured: within 0.067 degrees (cylinder, 5 um), 0.14 (cylinder, 1 um),
-    /// 0.077 and 0.095 (sphere), no step's normal turning more than 0.0075 degrees;
-    /// tolerances: a tenth of a facet angle (0.375 degrees) from the ideal normal at 5 um, a
-    /// quarter at 1 um, and every step's turn below ten sweep steps (0.05 degrees). On the
-    /// cylinder, whose facets all lie along its axis, the normal has no axial component
-    /// (1e-12).
+    /// 0.077 and 0.095 (sphere), no step's normal turning more than 0.0075 degrees; the
+    /// soft-min's within 0.26 and 0.24 degrees (cylinder), 0.25 and 0.24 (sphere), turning at
+    /// most 0.0072 degrees a step. Tolerances: a tenth of a facet angle (0.375 degrees) from
+    /// the ideal normal at 5 um, for the overlap a quarter at 1 um, and every step's turn below
+    /// ten sweep steps (0.05 degrees). On the cylinder, whose facets all lie along its axis,
+    /// the overlap's normal has no axial component (1e-12), the soft-min's the slope of its
+    /// bump along the triangles' edges (below).
     #[test]
     fn contact_normal_follows_the_ideal_surface() {
         let facet = 2.0 * std::f64::consts::PI / 96.0;
@@ -810,10 +978,22 @@ mod tests {
                 PocketShape::Spherical => spherical_pocket(RC, W_MIN, W_MAX, [96, 16]),
             }
             .unwrap();
-            let q = PocketQuery::new(&mesh, PocketAxis::for_shape(shape))
-                .unwrap()
-                .with_normal(PocketContactNormal::Overlap);
-            for (delta, tolerance) in [(5e-6, 0.1 * facet), (1e-6, 0.25 * facet)] {
+            for (normal, delta, tolerance) in [
+                (PocketContactNormal::Overlap, 5e-6, 0.1 * facet),
+                (PocketContactNormal::Overlap, 1e-6, 0.25 * facet),
+                (PocketContactNormal::SoftNearest, 5e-6, 0.1 * facet),
+                (PocketContactNormal::SoftNearest, 1e-6, 0.1 * facet),
+            ] {
+                let q = PocketQuery::new(&mesh, PocketAxis::for_shape(shape))
+                    .unwrap()
+                    .with_normal(normal);
+                // The soft-min's bump along a triangle's edge with its coplanar neighbour,
+                // `e ln(1 + exp(-z^2 / (2 R e)))` at `z` from the edge (`R` the centre's distance
+                // from the plane, the ball radius), slopes at most `0.28 sqrt(2 e / R)`, 2e-3.
+                let axial_tolerance = match normal {
+                    PocketContactNormal::SoftNearest => 0.3 * (2.0 * SOFT_LENGTH / RB).sqrt(),
+                    _ => 1e-12,
+                };
                 let (mut worst, mut worst_turn) = (0.0f64, 0.0f64);
                 let mut last: Option<Vector3<f64>> = None;
                 for i in 0..=4000 {
@@ -834,11 +1014,11 @@ mod tests {
                     }
                     last = Some(n);
                     if shape == PocketShape::Cylindrical {
-                        assert!(n.z.abs() < 1e-12, "{n:?}");
+                        assert!(n.z.abs() < axial_tolerance, "{normal:?} {n:?}");
                     }
                 }
                 eprintln!(
-                    "{shape:?}, delta {delta:e} m: normal within {:.4} degrees of the ideal, \
+                    "{normal:?}, {shape:?}, delta {delta:e} m: normal within {:.4} degrees of the ideal, \
                      largest turn per step {:.4} degrees (step {:.4})",
                     worst.to_degrees(),
                     worst_turn.to_degrees(),

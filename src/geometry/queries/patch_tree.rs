@@ -65,6 +65,38 @@ impl NearSet {
     }
 }
 
+/// The soft-min distance of a ball centre `c` to a set of triangles, by its sums about the
+/// smallest distance `min` (the [module docs](super), "Contact normal"): with the length
+/// `e`, `d_s = min - e ln(sum)`, `sum = sum_i exp(-(d_i - min) / e)`, and its gradient in
+/// `c`, `gradient / sum`, `gradient = sum_i exp(-(d_i - min) / e) (c - p_i) / d_i`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct SoftSums {
+    pub(super) min: f64,
+    pub(super) sum: f64,
+    pub(super) gradient: Vector3<f64>,
+}
+
+impl SoftSums {
+    /// The soft-min distance, m.
+    pub(super) fn distance(&self, length: f64) -> f64 {
+        self.min - length * self.sum.ln()
+    }
+
+    /// The sums over both sets of triangles, about the smaller minimum.
+    pub(super) fn merged(&self, other: &SoftSums, length: f64) -> SoftSums {
+        let min = self.min.min(other.min);
+        let (a, b) = (
+            (-(self.min - min) / length).exp(),
+            (-(other.min - min) / length).exp(),
+        );
+        SoftSums {
+            min,
+            sum: a * self.sum + b * other.sum,
+            gradient: a * self.gradient + b * other.gradient,
+        }
+    }
+}
+
 /// A node of a half's tree: its triangles are `tris[range]`; an inner node has two children.
 #[derive(Debug, Clone, Copy)]
 pub(super) struct Node {
@@ -176,7 +208,7 @@ impl Half {
         centre: &Vector3<f64>,
         max_dist: f64,
     ) -> (Option<(Vector3<f64>, u32, f64)>, u16) {
-        self.nearest_widened(axis, centre, max_dist, 0.0, |_, _| {})
+        self.nearest_widened(axis, centre, max_dist, 0.0, |_, _, _| {})
     }
 
     /// As [`Half::nearest`], and the half's triangles that can hold the nearest point from any
@@ -197,7 +229,7 @@ impl Half {
         let mut count = 0usize;
         let mut overflow = false;
         let (found, leaves) =
-            self.nearest_widened(axis, centre, max_dist, 2.0 * margin, |i, d2| {
+            self.nearest_widened(axis, centre, max_dist, 2.0 * margin, |i, d2, _| {
                 if count < kept.len() {
                     kept[count] = (i, d2);
                     count += 1;
@@ -219,15 +251,15 @@ impl Half {
     }
 
     /// The nearest-point search, passing over every triangle and node at or beyond the best
-    /// distance so far plus `widen`, and handing `keep(index in tris, squared distance)` every
-    /// triangle it measures within that.
+    /// distance so far plus `widen`, and handing `keep(index in tris, squared distance, nearest
+    /// point)` every triangle it measures within that.
     fn nearest_widened(
         &self,
         axis: &Axis,
         centre: &Vector3<f64>,
         max_dist: f64,
         widen: f64,
-        mut keep: impl FnMut(u32, f64),
+        mut keep: impl FnMut(u32, f64, &Vector3<f64>),
     ) -> (Option<(Vector3<f64>, u32, f64)>, u16) {
         let mut found = None;
         // Squared distances from here on.
@@ -251,7 +283,7 @@ impl Half {
                 let point = tri.nearest(centre);
                 let d2 = (centre - point).norm_squared();
                 if d2 < limit2 {
-                    keep(first + i as u32, d2);
+                    keep(first + i as u32, d2, &point);
                 }
                 if d2 < best2 {
                     best2 = d2;
@@ -333,6 +365,35 @@ impl Half {
             r2
         });
         (sum, leaves)
+    }
+
+    /// The soft-min sums of the half about its nearest distance `nearest` from `centre`
+    /// ([`SoftSums`], the [module docs](super), "Contact normal"): over every triangle `i`
+    /// closer than `nearest + window`, its distance `d_i`, nearest point `p_i`, the weight
+    /// `w_i = exp(-(d_i - nearest) / length)`, summed, and `w_i (centre - p_i) / d_i` (the
+    /// gradient of `d_i`), summed; and the number of leaves searched.
+    pub(super) fn soft_sums(
+        &self,
+        axis: &Axis,
+        centre: &Vector3<f64>,
+        nearest: f64,
+        length: f64,
+        window: f64,
+    ) -> (SoftSums, u16) {
+        let mut sums = SoftSums {
+            min: nearest,
+            sum: 0.0,
+            gradient: Vector3::zeros(),
+        };
+        let (_, leaves) = self.nearest_widened(axis, centre, nearest, window, |_, d2, point| {
+            let d = d2.sqrt();
+            let w = (-(d - nearest) / length).exp();
+            sums.sum += w;
+            if d > 0.0 {
+                sums.gradient += (w / d) * (centre - point);
+            }
+        });
+        (sums, leaves)
     }
 
     /// Descend the tree from `centre`, nearer child first, and search every leaf whose lower
