@@ -615,14 +615,19 @@ pub struct WallMemory {
 pub const NEAR_MARGIN: f64 = 1e-6;
 
 /// The soft-min's length `e` for [`PocketContactNormal::SoftNearest`], m (the
-/// [module docs](self), "Contact normal"): the depth is at most `e ln(n)` deeper than the
-/// nearest point's where `n` triangles are about as near (0.07 um on a quad's diagonal, 0.14
-/// um where two facets of quads meet), against the 2.2 um by which the 96-facet reference
-/// pocket's facets stand inside the ideal cylinder; and the direction turns from one facet's
-/// normal to the next over a band of the centre's positions about `3 e / (s a)` wide in angle
-/// (`s` the centre's distance from the facets' centre of curvature, `a` the facet angle):
-/// about 2 degrees of the 3.75-degree facets for a ball 5 um into the new reference pocket.
-pub const SOFT_LENGTH: f64 = 0.1e-6;
+/// [module docs](self), "Contact normal"). The depth is at most `e ln(n)` deeper than the
+/// nearest point's where `n` triangles are about as near: 0.21 um on a quad's diagonal, 0.54
+/// um at a vertex its six triangles share (measured at most 0.49 um in the new reference
+/// pocket), a quarter of the 2.2 um by which its 96 facets stand inside the ideal cylinder
+/// (the mesh's own error of depth). The
+/// direction turns from one facet's normal to the next over a band of the centre's positions
+/// about `3 e / (s a)` wide in angle (`s` the centre's distance from the facets' centre of
+/// curvature, `a` the facet angle). Measured on the fast path, every pocket and the bore
+/// worn, 10 revolutions: 0.1, 0.3 and 1 um take 3332, 2678 and 2324 steps (308, 124 and 60
+/// rejected; the nearest point 5768 and 1704, the overlap 2446 and 120), and 3.8, 3.4 and
+/// 4.4 s (more triangles in the window); 0.3 um keeps the depth's error within the budget
+/// above.
+pub const SOFT_LENGTH: f64 = 0.3e-6;
 
 /// The soft-min sums over the triangles within this many [`SOFT_LENGTH`]s of the nearest
 /// distance: a triangle enters at the weight `exp(-20)`, 2e-9 of the nearest's, so the depth
@@ -843,11 +848,12 @@ mod tests {
     /// parallel to the normal within 1e-4 rad (the differences' error, `h^2` times the
     /// curvature of the soft-min's weights, `1 / SOFT_LENGTH`: about 1e-5 ... 1e-4) and not
     /// longer than 1 (a mean of unit gradients), as long as the contact's `depth_gradient`
-    /// (1e-4, as the angle), and not shorter than 0.95 (measured 0.9994 in the new pocket,
-    /// 0.969 in the scarred one, whose triangles' nearest points lie in directions further
+    /// (1e-4, as the angle), and not shorter than 0.95 (measured 0.9988 in the new pocket,
+    /// 0.966 in the scarred one, whose triangles' nearest points lie in directions further
     /// apart); and the
     /// penetration exceeds the nearest point's by at least 0 and at most `SOFT_LENGTH
-    /// ln(NEAR_CAPACITY)` (48 equally near triangles; measured below).
+    /// ln(NEAR_CAPACITY)` (48 equally near triangles; measured at most 0.49 um in the new
+    /// pocket, 0.62 um in the scarred one).
     #[test]
     fn the_soft_min_normal_is_its_depths_gradient() {
         let mut rng = Lcg(17);
@@ -962,8 +968,8 @@ mod tests {
     /// facet's normal is up to half a facet angle, 1.875 degrees, from it, and jumps by 3.75
     /// degrees). Measured: within 0.067 degrees (cylinder, 5 um), 0.14 (cylinder, 1 um),
     /// 0.077 and 0.095 (sphere), no step's normal turning more than 0.0075 degrees; the
-    /// soft-min's within 0.26 and 0.24 degrees (cylinder), 0.25 and 0.24 (sphere), turning at
-    /// most 0.0072 degrees a step. Tolerances: a tenth of a facet angle (0.375 degrees) from
+    /// soft-min's within 0.060 and 0.060 degrees (cylinder), 0.078 and 0.080 (sphere), turning
+    /// at most 0.0050 degrees a step. Tolerances: a tenth of a facet angle (0.375 degrees) from
     /// the ideal normal at 5 um, for the overlap a quarter at 1 um, and every step's turn below
     /// ten sweep steps (0.05 degrees). On the cylinder, whose facets all lie along its axis,
     /// the overlap's normal has no axial component (1e-12), the soft-min's the slope of its
