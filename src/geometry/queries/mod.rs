@@ -95,10 +95,10 @@
 //! behind the wall keeps the nearest point's direction. Not the default: it takes the worn
 //! pockets' rejected steps away, but its direction is not the gradient of the depth it is
 //! paired with (the nearest point's), so the force is not conservative: a ball going round in
-//! contact gains or loses work (test `the_nearest_point_contact_force_is_conservative`: 4.6e-4
-//! of `sum |F| |dl|` around a 5 um loop, against 5e-8 for the nearest point's). On the resolved
-//! path the reference's life then scatters five times as much (sd 4.4 % over eight runs,
-//! against 0.9 %; issue 15's note).
+//! contact gains or loses work (test `the_nearest_point_and_soft_min_forces_are_conservative`:
+//! 4.6e-4 of `sum |F| |dl|` around a 5 um loop, against 5e-8 for the nearest point's). On the
+//! resolved path the reference's life then scatters five times as much (sd 4.4 % over eight
+//! runs, against 0.9 %; issue 15's note).
 //!
 //! **The soft-min normal** ([`PocketContactNormal::SoftNearest`]) is continuous and
 //! conservative: depth and direction come from one function of the centre `c`, the soft-min
@@ -406,6 +406,18 @@ impl PocketQuery {
             return Contacts::default();
         }
         let look = ball_radius * (1.0 + MEMORY_MARGIN);
+        if self.normal == PocketContactNormal::SoftNearest {
+            // Its search sums the triangles near the nearest point as it finds it (one
+            // descent), which the kept triangles cannot hold: the tree, every time.
+            let (out, clear) = self.search(ball_centre, ball_radius, look);
+            *memory = WallMemory {
+                centre: ball_centre,
+                clear,
+                look,
+                near: [NearSet::default(); 2],
+            };
+            return out;
+        }
         if moved < NEAR_MARGIN && memory.look == look && memory.near.iter().all(|n| n.is_known()) {
             let near = &memory.near;
             return self
@@ -468,12 +480,24 @@ impl PocketQuery {
             return (out, self.reach_bound - s);
         }
         let mut clear = look;
+        let soft = self.normal == PocketContactNormal::SoftNearest;
         // Each half's contact by its nearest point (its direction, as the regions are told
         // apart by), and the half's overlap direction (zero behind the wall) or its soft-min
         // sums (in front of the wall).
         let mut found: [Option<(SurfaceContact, Vector3<f64>, Option<SoftSums>)>; 2] = [None; 2];
         for (h, slot) in found.iter_mut().enumerate() {
-            let (nearest, projections) = nearest(h, &centre);
+            let (nearest, projections, soft_sums) = if soft {
+                self.halves[h].nearest_soft(
+                    &self.axis,
+                    &centre,
+                    look,
+                    SOFT_LENGTH,
+                    self.soft_reach(),
+                )
+            } else {
+                let (nearest, projections) = nearest(h, &centre);
+                (nearest, projections, None)
+            };
             out.projections = out.projections.saturating_add(projections);
             let Some((point, triangle, distance)) = nearest else {
                 continue;
@@ -510,16 +534,11 @@ impl PocketQuery {
                     (overlap, None)
                 }
                 PocketContactNormal::SoftNearest if in_front => {
-                    let (sums, more) = self.halves[h].soft_sums(
-                        &self.axis,
-                        &centre,
-                        distance,
-                        SOFT_LENGTH,
-                        self.soft_reach(),
-                    );
-                    out.projections = out.projections.saturating_add(more);
-                    soften(&mut contact, &centre, ball_radius, &sums);
-                    (Vector3::zeros(), Some(sums))
+                    // The search sums whenever it finds a nearest point.
+                    if let Some(sums) = soft_sums {
+                        soften(&mut contact, &centre, ball_radius, &sums);
+                    }
+                    (Vector3::zeros(), soft_sums)
                 }
                 _ => (Vector3::zeros(), None),
             };
@@ -714,11 +733,12 @@ mod tests {
 
     /// A remembering query gives exactly what a plain one does, call by call, along random
     /// walks of ball centres (steps of about a micrometre, as between right-hand sides) in the
-    /// new and the scarred pockets, into and out of contact, with either contact normal: the
+    /// new and the scarred pockets, into and out of contact, with each contact normal: the
     /// same points, normals, penetrations and triangles, bit for bit. On the way it skips
-    /// searches (the ball clear of the walls; at least 2000 of the 20000 calls) and answers
-    /// more than half of the touching calls from the triangles the last search kept
-    /// ([`NEAR_MARGIN`]; measured 69 to 70 %).
+    /// searches (the ball clear of the walls; at least 2000 of the 20000 calls) and, but for
+    /// the soft-min (which searches the tree whenever it cannot skip), answers more than half
+    /// of the touching calls from the triangles the last search kept ([`NEAR_MARGIN`];
+    /// measured 69 to 70 %).
     #[test]
     fn remembering_query_equals_plain_query() {
         let mut rng = Lcg(99);
@@ -774,10 +794,13 @@ mod tests {
                      triangles, {touching} calls touching"
                 );
                 assert!(skipped > 2000, "{skipped} searches skipped");
-                assert!(
-                    2 * kept > touching,
-                    "{kept} of {touching} touching calls answered from kept triangles"
-                );
+                // The soft-min searches the tree whenever it cannot skip.
+                if normal != PocketContactNormal::SoftNearest {
+                    assert!(
+                        2 * kept > touching,
+                        "{kept} of {touching} touching calls answered from kept triangles"
+                    );
+                }
                 assert!(touching > 100, "{touching} calls touching");
             }
         }
@@ -959,21 +982,20 @@ mod tests {
         ));
     }
 
-    /// The overlap's and the soft-min's contact normals follow the ideal surface the mesh
-    /// facets, continuously. A ball in the 96 x 16 cylindrical pocket and in the 96 x 16 spherical one, its centre
-    /// offset from the axis by `R_c - R_b + delta` (the ideal surface's penetration `delta`,
-    /// 5 um as at a few newtons, and 1 um) along directions swept over 20 degrees about +v
-    /// (the leading wall) in 4000 steps of 0.005 degrees, the spherical pocket's tilted 5
-    /// degrees out of the u-v plane: the ideal normal is the offset direction (the nearest
-    /// facet's normal is up to half a facet angle, 1.875 degrees, from it, and jumps by 3.75
-    /// degrees). Measured: within 0.067 degrees (cylinder, 5 um), 0.14 (cylinder, 1 um),
-    /// 0.077 and 0.095 (sphere), no step's normal turning more than 0.0075 degrees; the
-    /// soft-min's within 0.060 and 0.060 degrees (cylinder), 0.078 and 0.080 (sphere), turning
-    /// at most 0.0050 degrees a step. Tolerances: a tenth of a facet angle (0.375 degrees) from
-    /// the ideal normal at 5 um, for the overlap a quarter at 1 um, and every step's turn below
-    /// ten sweep steps (0.05 degrees). On the cylinder, whose facets all lie along its axis,
-    /// the overlap's normal has no axial component (1e-12), the soft-min's the slope of its
-    /// bump along the triangles' edges (below).
+    /// The overlap's and the soft-min's contact normals follow the ideal surface the mesh facets,
+    /// continuously. A ball in the 96 x 16 cylindrical pocket and in the 96 x 16 spherical one, its
+    /// centre offset from the axis by `R_c - R_b + delta` (the ideal surface's penetration `delta`,
+    /// 5 um as at a few newtons, and 1 um) along directions swept over 20 degrees about +v (the
+    /// leading wall) in 4000 steps of 0.005 degrees, the spherical pocket's tilted 5 degrees out of
+    /// the u-v plane: the ideal normal is the offset direction (the nearest facet's normal is up to
+    /// half a facet angle, 1.875 degrees, from it, and jumps by 3.75 degrees). Measured: within
+    /// 0.067 degrees (cylinder, 5 um), 0.14 (cylinder, 1 um), 0.077 and 0.095 (sphere), no step's
+    /// normal turning more than 0.0075 degrees; the soft-min's within 0.060 and 0.060 degrees
+    /// (cylinder), 0.078 and 0.080 (sphere), turning at most 0.0050 degrees a step. Tolerances: a
+    /// tenth of a facet angle (0.375 degrees) from the ideal normal at 5 um, for the overlap a
+    /// quarter at 1 um, and every step's turn below ten sweep steps (0.05 degrees). On the
+    /// cylinder, whose facets all lie along its axis, the overlap's normal has no axial component
+    /// (1e-12), the soft-min's the slope of its bump along the triangles' edges (below).
     #[test]
     fn contact_normal_follows_the_ideal_surface() {
         let facet = 2.0 * std::f64::consts::PI / 96.0;
@@ -995,7 +1017,7 @@ mod tests {
                     .with_normal(normal);
                 // The soft-min's bump along a triangle's edge with its coplanar neighbour,
                 // `e ln(1 + exp(-z^2 / (2 R e)))` at `z` from the edge (`R` the centre's distance
-                // from the plane, the ball radius), slopes at most `0.28 sqrt(2 e / R)`, 2e-3.
+                // from the plane, the ball radius), slopes at most `0.28 sqrt(2 e / R)`, 3.5e-3.
                 let axial_tolerance = match normal {
                     PocketContactNormal::SoftNearest => 0.3 * (2.0 * SOFT_LENGTH / RB).sqrt(),
                     _ => 1e-12,

@@ -21,6 +21,9 @@ pub const PATCH_TRIANGLES: usize = 8;
 /// at most 2^32 triangles make trees at most 31 levels deep.
 const STACK: usize = 40;
 
+/// Most triangles [`Half::nearest_soft`] sums from its own descent.
+pub const SOFT_CAPACITY: usize = 96;
+
 /// Most triangles a [`NearSet`] holds.
 pub const NEAR_CAPACITY: usize = 48;
 
@@ -77,6 +80,15 @@ pub(super) struct SoftSums {
 }
 
 impl SoftSums {
+    /// Adds a triangle at the distance `d` from `centre`, its nearest point `point`.
+    fn add(&mut self, centre: &Vector3<f64>, d: f64, point: &Vector3<f64>, length: f64) {
+        let w = (-(d - self.min) / length).exp();
+        self.sum += w;
+        if d > 0.0 {
+            self.gradient += (w / d) * (centre - point);
+        }
+    }
+
     /// The soft-min distance, m.
     pub(super) fn distance(&self, length: f64) -> f64 {
         self.min - length * self.sum.ln()
@@ -367,6 +379,55 @@ impl Half {
         (sum, leaves)
     }
 
+    /// As [`Half::nearest`] (out to `max_dist`), and the half's soft-min sums about the
+    /// nearest distance found ([`Half::soft_sums`]), in one descent: the search widened by
+    /// `window` hands over every triangle within the best distance so far plus `window`, and
+    /// those within the nearest distance plus `window` are summed in the order of their
+    /// indices (so that the sums do not depend on the order of the search). More than
+    /// [`SOFT_CAPACITY`] handed over: the sums by [`Half::soft_sums`]' own descent.
+    #[allow(
+        clippy::type_complexity,
+        reason = "Half::nearest's result and the sums"
+    )]
+    pub(super) fn nearest_soft(
+        &self,
+        axis: &Axis,
+        centre: &Vector3<f64>,
+        max_dist: f64,
+        length: f64,
+        window: f64,
+    ) -> (Option<(Vector3<f64>, u32, f64)>, u16, Option<SoftSums>) {
+        let mut kept = [(0u32, 0.0f64, Vector3::zeros()); SOFT_CAPACITY];
+        let (mut count, mut overflow) = (0usize, false);
+        let (found, leaves) = self.nearest_widened(axis, centre, max_dist, window, |i, d2, p| {
+            if count < SOFT_CAPACITY {
+                kept[count] = (i, d2, *p);
+                count += 1;
+            } else {
+                overflow = true;
+            }
+        });
+        let Some((_, _, nearest)) = found else {
+            return (None, leaves, None);
+        };
+        if overflow {
+            let (sums, more) = self.soft_sums(axis, centre, nearest, length, window);
+            return (found, leaves.saturating_add(more), Some(sums));
+        }
+        let kept = &mut kept[..count];
+        kept.sort_unstable_by_key(|k| k.0);
+        let reach = nearest + window;
+        let mut sums = SoftSums {
+            min: nearest,
+            sum: 0.0,
+            gradient: Vector3::zeros(),
+        };
+        for (_, d2, point) in kept.iter().filter(|k| k.1 < reach * reach) {
+            sums.add(centre, d2.sqrt(), point, length);
+        }
+        (found, leaves, Some(sums))
+    }
+
     /// The soft-min sums of the half about its nearest distance `nearest` from `centre`
     /// ([`SoftSums`], the [module docs](super), "Contact normal"): over every triangle `i`
     /// closer than `nearest + window`, its distance `d_i`, nearest point `p_i`, the weight
@@ -386,12 +447,7 @@ impl Half {
             gradient: Vector3::zeros(),
         };
         let (_, leaves) = self.nearest_widened(axis, centre, nearest, window, |_, d2, point| {
-            let d = d2.sqrt();
-            let w = (-(d - nearest) / length).exp();
-            sums.sum += w;
-            if d > 0.0 {
-                sums.gradient += (w / d) * (centre - point);
-            }
+            sums.add(centre, d2.sqrt(), point, length);
         });
         (sums, leaves)
     }
