@@ -542,7 +542,11 @@ impl PocketQuery {
                 }
                 _ => (Vector3::zeros(), None),
             };
-            if contact.penetration > 0.0 && (in_front || distance < ball_radius) {
+            // A soft-min half is kept while its window reaches the ball, touching or not: one
+            // region over both halves sums both, so that the other half's triangles count from
+            // the weight zero up, not from when that half alone would touch.
+            if (contact.penetration > 0.0 && (in_front || distance < ball_radius)) || sums.is_some()
+            {
                 *slot = Some((contact, overlap, sums));
             }
         }
@@ -573,6 +577,10 @@ impl PocketQuery {
             _ => found,
         };
         for (mut contact, overlap, _) in regions.into_iter().flatten() {
+            if contact.penetration <= 0.0 {
+                // A soft-min half whose window reaches the ball but not its distance.
+                continue;
+            }
             // The overlap's resultant direction, and the contact point where it meets the
             // nearest wall's distance; with no centroid inside the ball (a grazing touch,
             // lighter than a facet's sagitta) or the centre behind the wall, the nearest
@@ -937,6 +945,53 @@ mod tests {
             assert!(checked > 1000, "{checked}");
             assert!(worst_angle < 1e-4, "{worst_angle}");
             assert!(shortest > 0.95, "{shortest}");
+        }
+    }
+
+    /// Continuity across the seam v = 0, where the leading and trailing halves meet (a ball
+    /// pushed along the cage axis): the soft-min's contact is one region summing both halves,
+    /// so its depth (0 without contact) and normal change smoothly as the centre's direction
+    /// is swept over 20 degrees through the seam in 4000 steps (the centre moving 11 nm a
+    /// step), 5 um, 0.1 um and -1.5 um from the ideal cylinder (the facets' middles stand 2.2
+    /// um inside it, so at -1.5 um the ball touches only about them, and the other half's
+    /// window enters while the ball barely touches: a half counted only from its own touch
+    /// jumps the depth there). Tolerances: the depth changes by less than twice the centre's
+    /// move a step (its gradient's length is at most 1), the normal turns by less than ten
+    /// sweep steps while in contact.
+    #[test]
+    fn the_soft_min_contact_is_continuous_across_the_seam() {
+        let mesh = cylindrical_pocket(RC, W_MIN, W_MAX, [96, 16]).unwrap();
+        let q = PocketQuery::new(&mesh, PocketAxis::for_shape(PocketShape::Cylindrical))
+            .unwrap()
+            .with_normal(PocketContactNormal::SoftNearest);
+        let sweep_step = 20f64.to_radians() / 4000.0;
+        for delta in [5e-6, 0.1e-6, -1.5e-6] {
+            let offset = RC - RB + delta;
+            let mut last: Option<Option<SurfaceContact>> = None;
+            let (mut worst_depth, mut worst_turn) = (0.0f64, 0.0f64);
+            for i in 0..=4000 {
+                let phi = -10f64.to_radians() + i as f64 * sweep_step;
+                let c = Vector3::new(phi.cos(), phi.sin(), 0.0) * offset + Vector3::z() * 0.13 * MM;
+                let contacts = q.contacts(c.into(), RB);
+                assert!(contacts.len() <= 1, "{phi}: {contacts:?}");
+                let k = contacts.first().copied();
+                if let Some(m) = last {
+                    let depth = |k: Option<SurfaceContact>| k.map_or(0.0, |k| k.penetration);
+                    worst_depth = worst_depth.max((depth(k) - depth(m)).abs());
+                    if let (Some(k), Some(m)) = (k, m) {
+                        worst_turn = worst_turn.max(v(k.normal).angle(&v(m.normal)));
+                    }
+                }
+                last = Some(k);
+            }
+            let moved = offset * sweep_step;
+            eprintln!(
+                "delta {delta:e} m: depth changes at most {worst_depth:.3e} m a step (the \
+                 centre moves {moved:.3e} m), the normal turns at most {:.4} degrees",
+                worst_turn.to_degrees()
+            );
+            assert!(worst_depth < 2.0 * moved, "{delta}: {worst_depth}");
+            assert!(worst_turn < 10.0 * sweep_step, "{delta}: {worst_turn}");
         }
     }
 
