@@ -80,6 +80,15 @@ pub(super) struct SoftSums {
 }
 
 impl SoftSums {
+    /// No triangle yet, about the smallest distance `min`.
+    fn about(min: f64) -> Self {
+        SoftSums {
+            min,
+            sum: 0.0,
+            gradient: Vector3::zeros(),
+        }
+    }
+
     /// Adds a triangle at the distance `d` from `centre`, its nearest point `point`.
     fn add(&mut self, centre: &Vector3<f64>, d: f64, point: &Vector3<f64>, length: f64) {
         let w = (-(d - self.min) / length).exp();
@@ -417,11 +426,7 @@ impl Half {
         let kept = &mut kept[..count];
         kept.sort_unstable_by_key(|k| k.0);
         let reach = nearest + window;
-        let mut sums = SoftSums {
-            min: nearest,
-            sum: 0.0,
-            gradient: Vector3::zeros(),
-        };
+        let mut sums = SoftSums::about(nearest);
         for (_, d2, point) in kept.iter().filter(|k| k.1 < reach * reach) {
             sums.add(centre, d2.sqrt(), point, length);
         }
@@ -441,11 +446,7 @@ impl Half {
         length: f64,
         window: f64,
     ) -> (SoftSums, u16) {
-        let mut sums = SoftSums {
-            min: nearest,
-            sum: 0.0,
-            gradient: Vector3::zeros(),
-        };
+        let mut sums = SoftSums::about(nearest);
         let (_, leaves) = self.nearest_widened(axis, centre, nearest, window, |_, d2, point| {
             sums.add(centre, d2.sqrt(), point, length);
         });
