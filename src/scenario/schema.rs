@@ -336,7 +336,8 @@ pub enum PocketContactNormal {
     Overlap,
     /// The nearest point softened: depth and direction from one soft-min distance to the
     /// triangles near the nearest point (the force the gradient of one energy, so
-    /// conservative), continuous across facets.
+    /// conservative), continuous across facets. Not yet the default: the resolved
+    /// reference's life is 2.4 % longer with it, not yet explained (issue 15's note).
     SoftNearest,
 }
 

@@ -104,7 +104,7 @@
 //! conservative: depth and direction come from one function of the centre `c`, the soft-min
 //! distance `d_s = m - e ln sum_i exp(-(d_i - m) / e)` over the half's triangles (`d_i` the
 //! distance to triangle `i`, `m` the smallest, `e` = [`SOFT_LENGTH`], summed over the
-//! triangles within [`SOFT_WINDOW_LENGTHS`] lengths of `m`, [`patch_tree::Half::soft_sums`]).
+//! triangles within [`SOFT_WINDOW_LENGTHS`] lengths of `m`, [`patch_tree::Half::nearest_soft`]).
 //! The penetration is `radius - d_s`, the normal minus its gradient's direction (the
 //! weighted mean of the triangles' unit directions from their nearest points), and the load
 //! the contact law's times the gradient's length ([`SurfaceContact::depth_gradient`]), so the
