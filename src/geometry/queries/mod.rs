@@ -138,7 +138,7 @@ use super::mesh::Mesh;
 use crate::scenario::{PocketContactNormal, PocketShape};
 use distance::Axis;
 use nalgebra::Vector3;
-use patch_tree::{Half, NearSet, SoftSums};
+use patch_tree::{Half, HalfSearch, NearSet, SoftSums};
 
 mod bounds;
 mod distance;
@@ -423,8 +423,11 @@ impl PocketQuery {
             return self
                 .search_with(ball_centre, ball_radius, look, |h, c| {
                     match self.halves[h].nearest_among(&near[h], c, look) {
-                        Some(found) => (found, 1),
-                        None => self.halves[h].nearest(&self.axis, c, look),
+                        Some(found) => (found, 1, None),
+                        None => {
+                            let (found, leaves) = self.halves[h].nearest(&self.axis, c, look);
+                            (found, leaves, None)
+                        }
                     }
                 })
                 .0;
@@ -434,7 +437,7 @@ impl PocketQuery {
             let (found, leaves, set) =
                 self.halves[h].nearest_keeping(&self.axis, c, look, NEAR_MARGIN);
             near[h] = set;
-            (found, leaves)
+            (found, leaves, None)
         });
         *memory = WallMemory {
             centre: ball_centre,
@@ -450,22 +453,25 @@ impl PocketQuery {
     /// nearest found, `look` if none, or the broad phase's bound; 0 when not known).
     fn search(&self, ball_centre: [f64; 3], ball_radius: f64, look: f64) -> (Contacts, f64) {
         self.search_with(ball_centre, ball_radius, look, |h, c| {
-            self.halves[h].nearest(&self.axis, c, look)
+            let half = &self.halves[h];
+            if self.normal == PocketContactNormal::SoftNearest {
+                half.nearest_soft(&self.axis, c, look, SOFT_LENGTH, self.soft_reach())
+            } else {
+                let (found, leaves) = half.nearest(&self.axis, c, look);
+                (found, leaves, None)
+            }
         })
     }
 
     /// As [`PocketQuery::search`], each half's nearest point within `look` found by
-    /// `nearest(half, centre)`: (point, original triangle, distance) and the leaves searched.
-    #[allow(
-        clippy::type_complexity,
-        reason = "the nearest-point result of patch_tree::Half::nearest"
-    )]
+    /// `nearest(half, centre)`: (point, original triangle, distance), the leaves searched and,
+    /// for the soft-min normal, its sums about that distance.
     fn search_with(
         &self,
         ball_centre: [f64; 3],
         ball_radius: f64,
         look: f64,
-        mut nearest: impl FnMut(usize, &Vector3<f64>) -> (Option<(Vector3<f64>, u32, f64)>, u16),
+        mut nearest: impl FnMut(usize, &Vector3<f64>) -> HalfSearch,
     ) -> (Contacts, f64) {
         let mut out = Contacts::default();
         if !(ball_centre.iter().all(|x| x.is_finite()) && ball_radius.is_finite()) {
@@ -480,24 +486,14 @@ impl PocketQuery {
             return (out, self.reach_bound - s);
         }
         let mut clear = look;
-        let soft = self.normal == PocketContactNormal::SoftNearest;
         // Each half's contact by its nearest point (its direction, as the regions are told
         // apart by), and the half's overlap direction (zero behind the wall) or its soft-min
         // sums (in front of the wall).
-        let mut found: [Option<(SurfaceContact, Vector3<f64>, Option<SoftSums>)>; 2] = [None; 2];
+        // A half's contact, its overlap's direction and its soft-min sums.
+        type HalfContact = (SurfaceContact, Vector3<f64>, Option<SoftSums>);
+        let mut found: [Option<HalfContact>; 2] = [None; 2];
         for (h, slot) in found.iter_mut().enumerate() {
-            let (nearest, projections, soft_sums) = if soft {
-                self.halves[h].nearest_soft(
-                    &self.axis,
-                    &centre,
-                    look,
-                    SOFT_LENGTH,
-                    self.soft_reach(),
-                )
-            } else {
-                let (nearest, projections) = nearest(h, &centre);
-                (nearest, projections, None)
-            };
+            let (nearest, projections, soft_sums) = nearest(h, &centre);
             out.projections = out.projections.saturating_add(projections);
             let Some((point, triangle, distance)) = nearest else {
                 continue;
@@ -553,7 +549,7 @@ impl PocketQuery {
         // One region (the deeper contact kept, its direction the overlap over both halves,
         // which a contact on the seam v = 0 spans, or the soft-min over both) or two, each its
         // half's.
-        let regions: [Option<(SurfaceContact, Vector3<f64>, Option<SoftSums>)>; 2] = match found {
+        let regions: [Option<HalfContact>; 2] = match found {
             [Some((a, oa, sa)), Some((b, ob, sb))] => {
                 let same_point =
                     (Vector3::from(a.point) - Vector3::from(b.point)).norm() <= SAME_POINT_DISTANCE;
@@ -601,8 +597,7 @@ impl PocketQuery {
 /// (the [module docs](self), "Contact normal"): penetration `radius - d_s` (not positive when
 /// the soft-min does not reach the ball), normal minus the gradient's direction, the
 /// gradient's length, the point `d_s` along the normal; the triangle stays the nearest
-/// point's. Where the gradient vanishes (the
-/// centre on the wall), the nearest point's normal.
+/// point's. Where the gradient vanishes (the centre on the wall), the nearest point's normal.
 fn soften(contact: &mut SurfaceContact, centre: &Vector3<f64>, radius: f64, sums: &SoftSums) {
     let d = sums.distance(SOFT_LENGTH);
     contact.penetration = radius - d;
@@ -646,9 +641,8 @@ pub const NEAR_MARGIN: f64 = 1e-6;
 /// nearest point's where `n` triangles are about as near: 0.21 um on a quad's diagonal, 0.54
 /// um at a vertex its six triangles share (measured at most 0.49 um in the new reference
 /// pocket), a quarter of the 2.2 um by which its 96 facets stand inside the ideal cylinder
-/// (the mesh's own error of depth). The
-/// direction turns from one facet's normal to the next over a band of the centre's positions
-/// about `3 e / (s a)` wide in angle (`s` the centre's distance from the facets' centre of
+/// (the mesh's own error of depth). The direction turns from one facet's normal to the next
+/// over a band of the centre's positions about `3 e / (s a)` wide in angle (`s` the centre's distance from the facets' centre of
 /// curvature, `a` the facet angle). Measured on the fast path, every pocket and the bore
 /// worn, 10 revolutions: 0.1, 0.3 and 1 um take 3332, 2678 and 2324 steps (308, 124 and 60
 /// rejected; the nearest point 5768 and 1704, the overlap 2446 and 120), and 3.8, 3.4 and
@@ -824,7 +818,9 @@ mod tests {
     /// overlap normal, printed for the record, gives 4.6e-4 and 4.9e-5 at any refinement: its
     /// direction is not the depth's gradient, so the force it makes with the nearest point's
     /// depth is not conservative, and a ball going round in contact gains or loses energy
-    /// (issue 15's note).
+    /// (issue 15's note). The soft-min's force, `depth_gradient delta^1.5 (-normal)` with its
+    /// own depth, is minus the gradient of the same energy of that depth: below 1e-6 too
+    /// (measured 2.9e-12 and -8.7e-14; without the `depth_gradient` factor -3.0e-5).
     #[test]
     fn the_nearest_point_and_soft_min_forces_are_conservative() {
         let mesh = cylindrical_pocket(RC, W_MIN, W_MAX, [96, 16]).unwrap();
@@ -905,19 +901,19 @@ mod tests {
                 let w = W_MIN + 0.2 * MM + (W_MAX - W_MIN - 0.4 * MM) * rng.uniform();
                 // Pressed in from the new wall's distance: the scar's floor is farther.
                 let c = dir * (RC - RB + 10e-6 * rng.uniform()) + Vector3::z() * w;
-                let depth = |c: Vector3<f64>| -> Option<(f64, Vector3<f64>)> {
+                let depth = |c: Vector3<f64>| -> Option<SurfaceContact> {
                     let k = soft.contacts(c.into(), RB);
-                    (k.len() == 1).then(|| (k[0].penetration, v(k[0].normal)))
+                    (k.len() == 1).then(|| k[0])
                 };
-                let Some((p, n)) = depth(c) else { continue };
-                let length = soft.contacts(c.into(), RB)[0].depth_gradient;
+                let Some(k) = depth(c) else { continue };
+                let (p, n, length) = (k.penetration, v(k.normal), k.depth_gradient);
                 let h = 1e-9;
                 let mut grad = Vector3::zeros();
                 let mut complete = true;
                 for i in 0..3 {
                     let e = Vector3::ith(i, h);
                     match (depth(c + e), depth(c - e)) {
-                        (Some((a, _)), Some((b, _))) => grad[i] = (a - b) / (2.0 * h),
+                        (Some(a), Some(b)) => grad[i] = (a.penetration - b.penetration) / (2.0 * h),
                         _ => complete = false,
                     }
                 }

@@ -118,6 +118,11 @@ impl SoftSums {
     }
 }
 
+/// A half's search: its nearest point within the distance searched (point, original triangle,
+/// distance), the number of leaves searched, and, for the soft-min, its sums about that
+/// nearest distance.
+pub(super) type HalfSearch = (Option<(Vector3<f64>, u32, f64)>, u16, Option<SoftSums>);
+
 /// A node of a half's tree: its triangles are `tris[range]`; an inner node has two children.
 #[derive(Debug, Clone, Copy)]
 pub(super) struct Node {
@@ -392,12 +397,10 @@ impl Half {
     /// nearest distance found ([`Half::soft_sums`]), in one descent: the search widened by
     /// `window` hands over every triangle within the best distance so far plus `window`, and
     /// those within the nearest distance plus `window` are summed in the order of their
-    /// indices (so that the sums do not depend on the order of the search). More than
-    /// [`SOFT_CAPACITY`] handed over: the sums by [`Half::soft_sums`]' own descent.
-    #[allow(
-        clippy::type_complexity,
-        reason = "Half::nearest's result and the sums"
-    )]
+    /// indices (a canonical order, which a remembering query answering from kept triangles
+    /// would need to give the same bits; measured not to pay, issue 15's note, so nothing
+    /// relies on it yet). More than [`SOFT_CAPACITY`] handed over: the sums by
+    /// [`Half::soft_sums`]' own descent, in its order.
     pub(super) fn nearest_soft(
         &self,
         axis: &Axis,
@@ -405,7 +408,7 @@ impl Half {
         max_dist: f64,
         length: f64,
         window: f64,
-    ) -> (Option<(Vector3<f64>, u32, f64)>, u16, Option<SoftSums>) {
+    ) -> HalfSearch {
         let mut kept = [(0u32, 0.0f64, Vector3::zeros()); SOFT_CAPACITY];
         let (mut count, mut overflow) = (0usize, false);
         let (found, leaves) = self.nearest_widened(axis, centre, max_dist, window, |i, d2, p| {
