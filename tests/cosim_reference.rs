@@ -246,11 +246,23 @@ fn run_unrecorded(tag: &str, extra: &[&str]) -> std::path::PathBuf {
     out
 }
 
-/// The reference run to its life with 16-revolution epochs, recordings off, the hottest vertex
-/// allowed half the clearance a step (so that the criterion rule sets the step), the criterion
-/// fraction `fraction` and the overrides `extra`: its summary.
-fn run_to_life(tag: &str, fraction: &str, extra: &[&str]) -> serde_json::Value {
+/// The reference run with 16-revolution epochs, recordings off, the hottest vertex allowed
+/// half the clearance a step (so that the criteria set the step), the criterion fraction
+/// `fraction`, the overrides `extra` and a second life criterion, a lubricant volume budget of
+/// [`VOLUME_BUDGET_MM3`], reached first (about 0.94 h into the reference's 1.3 h): its summary.
+///
+/// Why the volume and not the pocket clearance: the worn volume, most of it the land's, is a
+/// sum over the whole cage and over every epoch, so one run reads it to about 0.1 %, where the
+/// largest of the twelve pockets' clearances is the largest of twelve chaotic pockets' wear
+/// (its life scatters 2 to 3 % run to run, README "The slow step's convergence, and what a
+/// single run can resolve"). Measured on the fast path, two perturbed replicates a step, this
+/// configuration: 0.9436 and 0.9558 h at 0.05, 0.9444 and 0.9439 h at 0.025, 0.9405 and
+/// 0.9417 h at 0.0125: first order (the error halves with the step: 0.33 % at 0.0125 by
+/// Richardson, which puts 0.05 at 0.950 h, read 0.950 h), coarser steps lasting longer as a
+/// forward step applies an epoch's rising rates for the whole step.
+fn run_to_volume_budget(tag: &str, fraction: &str, extra: &[&str]) -> serde_json::Value {
     let set = format!("cosim.max_criterion_fraction_per_step={fraction}");
+    let budget = format!("cosim.life.lubricant_volume_budget_mm3={VOLUME_BUDGET_MM3}");
     // The overrides apply in order: this max_epochs replaces SHORT's 3.
     let mut all = vec![
         "--set",
@@ -259,11 +271,18 @@ fn run_to_life(tag: &str, fraction: &str, extra: &[&str]) -> serde_json::Value {
         "cosim.max_depth_fraction_of_clearance=0.5",
         "--set",
         &set,
+        "--set",
+        &budget,
     ];
     all.extend_from_slice(extra);
     let out = run_unrecorded(&format!("step-{tag}-{fraction}"), &all);
     let s = summary(&out);
     std::fs::remove_dir_all(&out).ok();
+    assert_eq!(
+        s["life"]["criterion"], "lubricant volume budget",
+        "{tag} {fraction}: {}",
+        s["life"]
+    );
     assert_eq!(
         s["life"]["extrapolated"], false,
         "{tag} {fraction}: {}",
@@ -272,41 +291,39 @@ fn run_to_life(tag: &str, fraction: &str, extra: &[&str]) -> serde_json::Value {
     s
 }
 
+/// The cage's lubricant volume budget of the slow-step tests, mm^3.
+const VOLUME_BUDGET_MM3: f64 = 150.0;
+
 fn hours(s: &serde_json::Value) -> f64 {
     s["life"]["hours"].as_f64().unwrap()
 }
 
-/// The slow step converges: the reference run to its life ([`run_to_life`]) with
-/// `cosim.max_criterion_fraction_per_step` halved from 0.05 to 0.025 reaches the life it reads
-/// (not extrapolated) within 2 % of the other (measured here: 1.32 and 1.34 h, 1.6 %; from 0.1
-/// to 0.05 it moved 6.3 %: the error falls with the step).
+/// The slow step converges: the reference run to its volume budget
+/// ([`run_to_volume_budget`]) with `cosim.max_criterion_fraction_per_step` halved from 0.025
+/// to 0.0125 reaches it within 1 % of the other (measured here: 0.9431 and 0.9411 h, 0.21 %;
+/// on the fast path 0.33 %, with a spread of 0.1 % between replicates).
 #[test]
 fn life_converges_as_the_slow_step_is_halved() {
     let (coarse, fine) = (
-        hours(&run_to_life("ref", "0.05", &[])),
-        hours(&run_to_life("ref", "0.025", &[])),
+        hours(&run_to_volume_budget("ref", "0.025", &[])),
+        hours(&run_to_volume_budget("ref", "0.0125", &[])),
     );
+    eprintln!("volume budget reached at {coarse} h (0.025), {fine} h (0.0125)");
     assert!(
-        (coarse - fine).abs() < 0.02 * fine,
-        "life {coarse} h at 0.05, {fine} h at 0.025"
+        (coarse - fine).abs() < 0.01 * fine,
+        "life {coarse} h at 0.025, {fine} h at 0.0125"
     );
 }
 
 /// A two-segment flight (0.5 h at the study's take-off point, 1.5 h of cruise at 85 % speed
-/// with loads scaled by the speed squared), worn through cycle-averaged ([`run_to_life`], with
-/// the scenario's 60-revolution epochs): its life converges as the step is halved from 0.05 to
-/// 0.025, within 2 % (measured here: 1.954 and 1.930 h, 1.2 %; with 16-revolution epochs the
-/// largest of the 12 pockets' clearances, read from 12 revolutions' wear, scattered the life
-/// over 1.88, 2.06 and 2.00 h at 0.05, 0.025 and 0.0125: noise, not step error). The life in
-/// cycles is the hours over the 2 h cycle (1e-12), and the segments' shares of the worn volume
-/// add up to 1 (1e-12), each above 0 (both segments wear the cage).
+/// with loads scaled by the speed squared), worn through cycle-averaged to its volume budget
+/// ([`run_to_volume_budget`]): its life converges as the step is halved from 0.025 to 0.0125,
+/// within 1 % (measured here: 1.3660 and 1.3656 h, 0.03 %). The life in cycles is the hours
+/// over the 2 h cycle (1e-12), and the segments' shares of the worn volume add up to 1
+/// (1e-12), each above 0 (both segments wear the cage).
 #[test]
 fn a_cycles_life_converges_as_the_slow_step_is_halved() {
     let cycle = [
-        "--set",
-        "run.revolutions=60",
-        "--set",
-        "run.transient_revolutions=10",
         "--set",
         "cosim.segments=cycle_averaged",
         "--set",
@@ -316,12 +333,13 @@ fn a_cycles_life_converges_as_the_slow_step_is_halved() {
          thrust_load_n = 1000.0, radial_load_n = 500.0}, {name = \"cruise\", duration_h = 1.5, \
          shaft_speed_rpm = 53975.0, thrust_load_n = 722.5, radial_load_n = 361.0}]",
     ];
-    let coarse = run_to_life("cycle", "0.05", &cycle);
-    let fine = run_to_life("cycle", "0.025", &cycle);
+    let coarse = run_to_volume_budget("cycle", "0.025", &cycle);
+    let fine = run_to_volume_budget("cycle", "0.0125", &cycle);
     let (h_coarse, h_fine) = (hours(&coarse), hours(&fine));
+    eprintln!("cycle's volume budget reached at {h_coarse} h (0.025), {h_fine} h (0.0125)");
     assert!(
-        (h_coarse - h_fine).abs() < 0.02 * h_fine,
-        "life {h_coarse} h at 0.05, {h_fine} h at 0.025"
+        (h_coarse - h_fine).abs() < 0.01 * h_fine,
+        "life {h_coarse} h at 0.025, {h_fine} h at 0.0125"
     );
     let cycles = fine["life"]["cycles"].as_f64().unwrap();
     assert!((cycles - h_fine / 2.0).abs() < 1e-12 * cycles, "{cycles}");

@@ -125,13 +125,10 @@
 //! search learnt: how clear of every wall the ball was (while it cannot have reached one, no
 //! search), and each half's triangles within twice [`NEAR_MARGIN`] of its nearest distance
 //! (while the ball stays within the margin, only those are searched, and by the triangle
-//! inequality they hold the nearest point; two of them as near share the point, and that tie
-//! is left to the tree, whose order of search picks the triangle reported). Both give the
-//! plain query's result bit for bit.
-//! In worn pockets, where a ball sits within micrometres of tens of leaves, three in four
-//! touching calls could be answered from a handful of kept triangles, but ties are frequent
-//! there and go to the tree, which leaves little of the gain (issue 15's note: a tie rule by
-//! triangle index keeps it, and waits for the slow-step tests to compare replicate means).
+//! inequality they hold the nearest point; two triangles as near share the point, an edge or
+//! a vertex, and both searches report the one of lower index). Both give the plain query's
+//! result bit for bit. In worn pockets, where a ball sits within micrometres of tens of
+//! leaves, three in four touching calls are answered from a handful of kept triangles.
 
 use super::GeometryError;
 use super::mesh::Mesh;
@@ -422,13 +419,7 @@ impl PocketQuery {
             let near = &memory.near;
             return self
                 .search_with(ball_centre, ball_radius, look, |h, c| {
-                    match self.halves[h].nearest_among(&near[h], c, look) {
-                        Some(found) => (found, 1, None),
-                        None => {
-                            let (found, leaves) = self.halves[h].nearest(&self.axis, c, look);
-                            (found, leaves, None)
-                        }
-                    }
+                    (self.halves[h].nearest_among(&near[h], c, look), 1, None)
                 })
                 .0;
         }

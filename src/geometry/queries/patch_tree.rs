@@ -303,7 +303,8 @@ impl Half {
                 let ap = centre - tri.a;
                 let height = (tri.normal.dot(&ap).abs() - tri.flat).max(0.0);
                 let limit2 = limit(best2);
-                if height * height >= limit2 {
+                // Strictly: a triangle as near as the best may share its point ([`closer`]).
+                if height * height > limit2 {
                     continue;
                 }
                 let point = tri.nearest(centre);
@@ -311,7 +312,7 @@ impl Half {
                 if d2 < limit2 {
                     keep(first + i as u32, d2, &point);
                 }
-                if d2 < best2 {
+                if closer(d2, tri.original, best2, &found) {
                     best2 = d2;
                     found = Some((point, tri.original));
                 }
@@ -325,41 +326,31 @@ impl Half {
     }
 
     /// The point nearest `centre` among the triangles of `set` if closer than `max_dist`, as
-    /// [`Half::nearest`] returns it when `set` holds the nearest triangle; `None` when two of
-    /// them are equally near (they share the point, an edge or a vertex, and the tree's
-    /// order of search, which this does not know, picks the one it reports).
-    #[allow(
-        clippy::type_complexity,
-        reason = "Half::nearest's result, or None for a tie"
-    )]
+    /// [`Half::nearest`] returns it (the same point and triangle when `set` holds the nearest
+    /// triangle: ties go to the lower index in both, [`closer`]).
     pub(super) fn nearest_among(
         &self,
         set: &NearSet,
         centre: &Vector3<f64>,
         max_dist: f64,
-    ) -> Option<Option<(Vector3<f64>, u32, f64)>> {
+    ) -> Option<(Vector3<f64>, u32, f64)> {
         let mut found = None;
-        let mut tie = false;
         let mut best2 = max_dist * max_dist;
         for &i in set.triangles() {
             let tri = &self.tris[i as usize];
             let ap = centre - tri.a;
             let height = (tri.normal.dot(&ap).abs() - tri.flat).max(0.0);
-            // Strictly, so that a triangle as near as the best is seen.
             if height * height > best2 {
                 continue;
             }
             let point = tri.nearest(centre);
             let d2 = (centre - point).norm_squared();
-            if d2 < best2 {
+            if closer(d2, tri.original, best2, &found) {
                 best2 = d2;
                 found = Some((point, tri.original));
-                tie = false;
-            } else if d2 == best2 && found.is_some() {
-                tie = true;
             }
         }
-        (!tie).then(|| found.map(|(point, t)| (point, t, (point - centre).norm())))
+        found.map(|(point, t)| (point, t, (point - centre).norm()))
     }
 
     /// The direction of the overlap of a ball of `radius` `r` at `centre` `c` with the half
@@ -548,6 +539,15 @@ impl Half {
     }
 }
 
+/// Whether a point at squared distance `d2` on triangle `t` beats the best so far (`best2`,
+/// `found`): nearer, or as near on a triangle of lower index. Two triangles that share the
+/// nearest point (an edge or a vertex of a worn mesh, often) are so told apart the same way in
+/// whatever order they are searched: the tree and the kept triangles
+/// ([`Half::nearest_among`]) report the same one.
+fn closer(d2: f64, t: u32, best2: f64, found: &Option<(Vector3<f64>, u32)>) -> bool {
+    d2 < best2 || (d2 == best2 && found.is_some_and(|(_, best)| t < best))
+}
+
 /// Order `members[..]` (starting at `offset` in the half's order) for a tree: push this node's
 /// range and children to `nodes` (root first, depth first); leaves at most
 /// [`PATCH_TRIANGLES`]. Median split along the longest extent of the centroids. Returns the
@@ -703,12 +703,11 @@ mod tests {
     /// the new, scarred, noisy and grooved pockets, from 500 centres each (half of them
     /// pressed into the scar), both halves, margin 1 um, each compared at 20 centres less than
     /// the margin away: the nearest among the kept triangles equals the tree's bit for bit
-    /// (point, triangle, distance). They must be known (within [`NEAR_CAPACITY`]) for every
-    /// half in contact in the new pocket and two in three in the scars, where a ball pressed
-    /// in is within the margin of more triangles for some centres (measured 71 to 74 %; the
-    /// tree's focal bounds serve those). A tie (two kept triangles as near, sharing the
-    /// point) is left to the tree, whose order of search picks one: at most one answer in
-    /// five (measured 0 to 11 %).
+    /// (point, triangle, distance; a tie, two triangles sharing the point, to the lower index
+    /// in both). They must be known (within [`NEAR_CAPACITY`]) for every half in contact in
+    /// the new pocket and two in three in the scars, where a ball pressed in is within the
+    /// margin of more triangles for some centres (measured 71 to 74 %; the tree's focal
+    /// bounds serve those).
     #[test]
     fn kept_triangles_answer_as_the_tree_does() {
         let mut rng = Lcg(777);
@@ -726,7 +725,7 @@ mod tests {
             };
             let q =
                 PocketQuery::new(&mesh, PocketAxis::for_shape(PocketShape::Cylindrical)).unwrap();
-            let (mut touching, mut known, mut answered, mut ties) = (0, 0, 0, 0);
+            let (mut touching, mut known) = (0, 0);
             for i in 0..500 {
                 let c0 = random_centre(&mut rng, PocketShape::Cylindrical, i % 2 == 0);
                 for h in 0..2 {
@@ -744,25 +743,19 @@ mod tests {
                             - Vector3::repeat(0.5);
                         let c = c0 + d.normalize() * 0.99 * margin * rng.uniform();
                         let tree = half.nearest(&q.axis, &c, RB).0;
-                        if let Some(among) = half.nearest_among(&near, &c, RB) {
-                            assert_eq!(tree, among, "{scar:?} {c0:?} half {h}");
-                            answered += 1;
-                        } else {
-                            ties += 1;
-                        }
+                        let among = half.nearest_among(&near, &c, RB);
+                        assert_eq!(tree, among, "{scar:?} {c0:?} half {h}");
                     }
                 }
             }
             println!(
-                "scar {scar:?}: kept triangles known for {known} of {touching} touching halves; \
-                 {answered} answered from them, {ties} ties left to the tree"
+                "scar {scar:?}: kept triangles known for {known} of {touching} touching halves"
             );
             let share = if scar.is_none() { 1.0 } else { 2.0 / 3.0 };
             assert!(
                 touching > 100 && known as f64 >= share * touching as f64,
                 "{known} of {touching}"
             );
-            assert!(ties * 5 <= answered, "{ties} ties, {answered} answered");
         }
     }
 
