@@ -9,8 +9,8 @@
 //! pockets as made and with every pocket the worn fixture `meshes/reference/worn-pocket.obj`;
 //! then the resolved path (DOPRI5) and the fast path (ROS34PW2) side by side, new, with every
 //! pocket worn, and with the bore worn too (`meshes/reference/worn-bore.obj`, the end of a
-//! reference run's life), each with the pocket contact's normal by the nearest point and by
-//! the overlap, and the fast path's accuracy guard against the resolved one (`-- 200` for the
+//! reference run's life), each with the pocket contact's normal by the nearest point, by the
+//! overlap and by the soft-min (the default), and the fast path's accuracy guard against the resolved one (`-- 200` for the
 //! issue's 200-revolution guard).
 
 mod common;
@@ -160,8 +160,8 @@ fn main() {
 
 /// The resolved path (DOPRI5, Cartesian balls) and the fast path (ROS34PW2, cylindrical
 /// balls), pockets as made, every pocket worn, and the bore worn as well, each with the pocket
-/// contact's normal by the nearest point (the default) and by the overlap; one thread each in
-/// turn.
+/// contact's normal by the nearest point, by the overlap and by the soft-min (the default);
+/// one thread each in turn.
 fn side_by_side(revolutions: f64, worn_pockets: &[String], worn_cage: &[String]) {
     println!("side by side, {revolutions} revolutions, one thread (summary statistics only):");
     println!(

@@ -326,18 +326,18 @@ pub struct BallPocket {
 #[serde(rename_all = "snake_case")]
 pub enum PocketContactNormal {
     /// From the ball centre to the nearest wall point (the nearest facet's normal): jumps by a
-    /// facet angle where the nearest facet changes.
-    #[default]
+    /// facet angle where the nearest facet changes. On worn pockets its answers at the default
+    /// tolerances are not converged (README, "Which pocket normal").
     NearestPoint,
     /// The resultant direction of an elastic-foundation pressure over the wall the ball
-    /// overlaps: continuous, the ideal surface's normal to a small fraction of a facet angle.
-    /// Not yet the default: it changes the reference's life and the slow step's convergence
-    /// (issue 15's note).
+    /// overlaps: continuous, the ideal surface's normal to a small fraction of a facet angle,
+    /// but not conservative; on worn pockets not converged at the default tolerances either.
     Overlap,
-    /// The nearest point softened: depth and direction from one soft-min distance to the
-    /// triangles near the nearest point (the force the gradient of one energy, so
-    /// conservative), continuous across facets. Not yet the default: the resolved
-    /// reference's life is 2.4 % longer with it, not yet explained (issue 15's note).
+    /// The default. The nearest point softened: depth and direction from one soft-min distance
+    /// to the triangles near the nearest point (the force the gradient of one energy, so
+    /// conservative), continuous across facets; on worn pockets it gives at the default
+    /// tolerances what the other two give only at tolerances ten times tighter.
+    #[default]
     SoftNearest,
 }
 

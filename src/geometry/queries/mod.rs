@@ -75,9 +75,10 @@
 //! the deeper is kept (which includes the two halves returning the same point within
 //! [`SAME_POINT_DISTANCE`]), its normal the overlap's over both halves (below).
 //!
-//! **Contact normal.** The contact's depth is the nearest point's (`radius - distance`), and its
-//! normal, by default ([`PocketContactNormal::NearestPoint`]), the direction from the centre to
-//! that point: the nearest facet's normal. With [`PocketContactNormal::Overlap`]
+//! **Contact normal.** A query as built ([`PocketContactNormal::NearestPoint`]; the scenario's
+//! default is the soft-min, below) takes the contact's depth as the nearest point's
+//! (`radius - distance`), and its normal as the direction from the centre to that point: the
+//! nearest facet's normal. With [`PocketContactNormal::Overlap`]
 //! ([`PocketQuery::with_normal`], the scenario's `ball_pocket.contact_normal = "overlap"`) it
 //! is not the nearest facet's, for this reason: a ball nearly conforming to its wall has its
 //! centre near the wall's centre of curvature (0.125 mm from it in the new reference pocket,
@@ -115,6 +116,10 @@
 //! of them. A ball reaches a wall when `d_s` is below its radius (the search looks that far
 //! beyond the radius), so the force grows from zero. One contact region over both halves
 //! sums both halves' triangles.
+//! It is the scenario's default: on worn pockets, at the integrator's default tolerances, the
+//! nearest point's and the overlap's answers are not converged (the cage rides off its land
+//! on the balls, its pockets wearing 2.3 times as fast, a state ten times tighter tolerances
+//! take away), where the soft-min's are (README, "Which pocket normal").
 //!
 //! Only wall points within a ball radius of the centre are searched: a centre that has passed
 //! behind the wall (the nearest triangle faces away from it) is reported with the penetration
@@ -335,7 +340,9 @@ impl PocketQuery {
             axis,
             reach_bound,
             triangles: mesh.triangles.len(),
-            normal: PocketContactNormal::default(),
+            // The plain geometric query; the dynamics take the scenario's normal (by default
+            // the soft-min) through `with_normal`.
+            normal: PocketContactNormal::NearestPoint,
         })
     }
 
