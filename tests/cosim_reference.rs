@@ -246,8 +246,10 @@ fn run_unrecorded(tag: &str, extra: &[&str]) -> std::path::PathBuf {
     out
 }
 
-/// The reference run with 16-revolution epochs, recordings off, the hottest vertex allowed
-/// half the clearance a step (so that the criteria set the step), the criterion fraction
+/// The reference run with 16-revolution epochs on the fast path (the outer loop is what these
+/// tests are about; the fast path keeps the resolved answers, `tests/fast_path.rs`, at a third
+/// of the time), recordings off, the hottest vertex allowed half the clearance a step (so
+/// that the criteria set the step), the criterion fraction
 /// `fraction`, the overrides `extra` and a second life criterion, a lubricant volume budget of
 /// [`VOLUME_BUDGET_MM3`], reached first (about 0.94 h into the reference's 1.3 h): its summary.
 ///
@@ -265,6 +267,8 @@ fn run_to_volume_budget(tag: &str, fraction: &str, extra: &[&str]) -> serde_json
     let budget = format!("cosim.life.lubricant_volume_budget_mm3={VOLUME_BUDGET_MM3}");
     // The overrides apply in order: this max_epochs replaces SHORT's 3.
     let mut all = vec![
+        "--set",
+        "integrator.method=ros34pw2",
         "--set",
         "cosim.max_epochs=300",
         "--set",
@@ -300,9 +304,9 @@ fn hours(s: &serde_json::Value) -> f64 {
 
 /// The slow step converges: the reference run to its volume budget
 /// ([`run_to_volume_budget`]) with `cosim.max_criterion_fraction_per_step` halved from 0.025
-/// to 0.0125 reaches it within 1 % of the other (measured here with the nearest point's pocket
-/// normal: 0.9431 and 0.9411 h, 0.21 %; on the fast path 0.33 %, with a spread of 0.1 %
-/// between replicates).
+/// to 0.0125 reaches it within 1 % of the other (measured here: 0.9437 and 0.9412 h, 0.28 %;
+/// with the nearest point's pocket normal 0.33 %, with a spread of 0.1 % between replicates,
+/// and resolved 0.21 %).
 #[test]
 fn life_converges_as_the_slow_step_is_halved() {
     let (coarse, fine) = (
@@ -319,8 +323,8 @@ fn life_converges_as_the_slow_step_is_halved() {
 /// A two-segment flight (0.5 h at the study's take-off point, 1.5 h of cruise at 85 % speed
 /// with loads scaled by the speed squared), worn through cycle-averaged to its volume budget
 /// ([`run_to_volume_budget`]): its life converges as the step is halved from 0.025 to 0.0125,
-/// within 1 % (measured here with the nearest point's pocket normal: 1.3660 and 1.3656 h,
-/// 0.03 %). The life in cycles is the hours over the 2 h cycle (1e-12), and the segments'
+/// within 1 % (measured here: 1.3689 and 1.3647 h, 0.30 %; resolved with the nearest point's
+/// pocket normal 0.03 %). The life in cycles is the hours over the 2 h cycle (1e-12), and the segments'
 /// shares of the worn volume add up to 1 (1e-12), each above 0 (both segments wear the cage).
 #[test]
 fn a_cycles_life_converges_as_the_slow_step_is_halved() {
