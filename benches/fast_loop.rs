@@ -10,8 +10,8 @@
 //! then the resolved path (DOPRI5) and the fast path (ROS34PW2) side by side, new, with every
 //! pocket worn, and with the bore worn too (`meshes/reference/worn-bore.obj`, the end of a
 //! reference run's life), each with the pocket contact's normal by the nearest point, by the
-//! overlap and by the soft-min (the default), and the fast path's accuracy guard against the resolved one (`-- 200` for the
-//! issue's 200-revolution guard).
+//! overlap and by the soft-min (the default), and the fast path's accuracy guard against the
+//! resolved one (`-- 200` for the 200-revolution guard).
 
 mod common;
 

@@ -249,9 +249,9 @@ fn run_unrecorded(tag: &str, extra: &[&str]) -> std::path::PathBuf {
 /// The reference run with 16-revolution epochs on the fast path (the outer loop is what these
 /// tests are about; the fast path keeps the resolved answers, `tests/fast_path.rs`, at a third
 /// of the time), recordings off, the hottest vertex allowed half the clearance a step (so
-/// that the criteria set the step), the criterion fraction
-/// `fraction`, the overrides `extra` and a second life criterion, a lubricant volume budget of
-/// [`VOLUME_BUDGET_MM3`], reached first (about 0.94 h into the reference's 1.3 h): its summary.
+/// that the criteria set the step), the criterion fraction `fraction`, the overrides `extra`
+/// and a second life criterion, a lubricant volume budget of [`VOLUME_BUDGET_MM3`], reached
+/// first (about 0.94 h into the reference's 1.3 h): its summary.
 ///
 /// Why the volume and not the pocket clearance: the worn volume, most of it the land's, is a
 /// sum over the whole cage and over every epoch, so one run reads it to about 0.1 %, where the
@@ -324,8 +324,9 @@ fn life_converges_as_the_slow_step_is_halved() {
 /// with loads scaled by the speed squared), worn through cycle-averaged to its volume budget
 /// ([`run_to_volume_budget`]): its life converges as the step is halved from 0.025 to 0.0125,
 /// within 1 % (measured here: 1.3689 and 1.3647 h, 0.30 %; resolved with the nearest point's
-/// pocket normal 0.03 %). The life in cycles is the hours over the 2 h cycle (1e-12), and the segments'
-/// shares of the worn volume add up to 1 (1e-12), each above 0 (both segments wear the cage).
+/// pocket normal 0.03 %). The life in cycles is the hours over the 2 h cycle (1e-12), and the
+/// segments' shares of the worn volume add up to 1 (1e-12), each above 0 (both segments wear
+/// the cage).
 #[test]
 fn a_cycles_life_converges_as_the_slow_step_is_halved() {
     let cycle = [

@@ -487,7 +487,6 @@ impl PocketQuery {
         // Each half's contact by its nearest point (its direction, as the regions are told
         // apart by), and the half's overlap direction (zero behind the wall) or its soft-min
         // sums (in front of the wall).
-        // A half's contact, its overlap's direction and its soft-min sums.
         type HalfContact = (SurfaceContact, Vector3<f64>, Option<SoftSums>);
         let mut found: [Option<HalfContact>; 2] = [None; 2];
         for (h, slot) in found.iter_mut().enumerate() {
@@ -640,8 +639,8 @@ pub const NEAR_MARGIN: f64 = 1e-6;
 /// um at a vertex its six triangles share (measured at most 0.49 um in the new reference
 /// pocket), a quarter of the 2.2 um by which its 96 facets stand inside the ideal cylinder
 /// (the mesh's own error of depth). The direction turns from one facet's normal to the next
-/// over a band of the centre's positions about `3 e / (s a)` wide in angle (`s` the centre's distance from the facets' centre of
-/// curvature, `a` the facet angle). Measured on the fast path, every pocket and the bore
+/// over a band of the centre's positions about `3 e / (s a)` wide in angle (`s` the centre's
+/// distance from the facets' centre of curvature, `a` the facet angle). Measured on the fast path, every pocket and the bore
 /// worn, 10 revolutions: 0.1, 0.3 and 1 um take 3332, 2678 and 2324 steps (308, 124 and 60
 /// rejected; the nearest point 5768 and 1704, the overlap 2446 and 120), and 3.8, 3.4 and
 /// 4.4 s (more triangles in the window); 0.3 um keeps the depth's error within the budget
