@@ -1,7 +1,8 @@
 //! Cost of one ball/pocket contact query, one thread: the reference pocket as made and a pocket
 //! worn by the reference run (`meshes/reference/worn-pocket.obj`, 0.32 mm deep scars), for
 //! balls touching the wall anywhere (1 um of overlap, at random triangles) and for balls
-//! clear of it. Also the cost of building a query (once per mesh per epoch).
+//! clear of it, with the contact normal by the nearest point and by the soft-min (the
+//! scenario's default). Also the cost of building a query (once per mesh per epoch).
 //!
 //! `cargo bench --bench pocket_query`
 
@@ -9,7 +10,7 @@ mod common;
 
 use cagewear::geometry::mesh::{self, Mesh};
 use cagewear::geometry::queries::{PocketAxis, PocketQuery};
-use cagewear::scenario::PocketShape;
+use cagewear::scenario::{PocketContactNormal, PocketShape};
 use std::time::Instant;
 
 /// A small deterministic generator (no dependency for a benchmark's sampling).
@@ -75,15 +76,23 @@ fn main() {
             std::hint::black_box(PocketQuery::new(m, axis).expect("query"));
         }
         let build_ms = start.elapsed().as_secs_f64() * 1e3 / builds as f64;
-        let q = PocketQuery::new(m, axis).expect("query");
         let mut rng = Lcg(7);
         let touch = touching(m, radius, 1e-6, 20_000, &mut rng);
-        let (ns_touch, contacts) = time_queries(&q, &touch, radius);
         // Clear: the same centres drawn 20 um back from the wall.
         let clear = touching(m, radius, -20e-6, 20_000, &mut rng);
-        let (ns_clear, _) = time_queries(&q, &clear, radius);
-        println!(
-            "  {name:<32} touching: {ns_touch:>7.0} ns ({contacts:.2} contacts a call)   20 um clear: {ns_clear:>6.0} ns   build: {build_ms:.1} ms"
-        );
+        println!("  {name}, build: {build_ms:.1} ms");
+        for (normal_name, normal) in [
+            ("nearest point", PocketContactNormal::NearestPoint),
+            ("soft-min", PocketContactNormal::SoftNearest),
+        ] {
+            let q = PocketQuery::new(m, axis)
+                .expect("query")
+                .with_normal(normal);
+            let (ns_touch, contacts) = time_queries(&q, &touch, radius);
+            let (ns_clear, _) = time_queries(&q, &clear, radius);
+            println!(
+                "    {normal_name:<14} touching: {ns_touch:>7.0} ns ({contacts:.2} contacts a call)   20 um clear: {ns_clear:>6.0} ns"
+            );
+        }
     }
 }

@@ -1,7 +1,8 @@
 //! The exact lower bounds a node of a half's tree ([`super::patch_tree`]) carries on the
 //! distance from a ball centre to any point of its triangles: about the pocket axis
 //! ([`AxisBound`]) and about a focal point ([`ShellBound`]), each over a cone of directions
-//! ([`Cone`]) holding the triangles. Each bound is the exact distance from the centre to a
+//! ([`Cone`]) holding the triangles, and, for a leaf, its box about its own normal
+//! ([`PatchBox`]). Each bound is the exact distance from the centre to a
 //! region known to hold the triangles, so the search may pass over a node whose bound is at or
 //! beyond the best distance found (the [module docs](super), "The bounds of a node").
 
@@ -210,6 +211,77 @@ impl ShellBound {
     }
 }
 
+/// A box holding a node's triangles in a frame of its own: one axis along their mean normal,
+/// two across it. A leaf is a patch of a few triangles, flat to within its sagitta, so its box
+/// is thin, and the distance to it is within micrometres of the distance to the patch, where
+/// the bounds about the axis and about a focal point are loose by the depth of a wear scar
+/// the patch lies in or beside (a groove's floor, a scar's rim): in the worn reference
+/// pocket a touching ball's search passes over most of the leaves it searched without it.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct PatchBox {
+    origin: Vector3<f64>,
+    /// Orthonormal: the mean normal last.
+    axes: [Vector3<f64>; 3],
+    /// The vertices' coordinates along each axis from `origin` lie in `[low[k], high[k]]`
+    /// (widened for rounding).
+    low: [f64; 3],
+    high: [f64; 3],
+}
+
+impl PatchBox {
+    /// The box of the triangles (mesh indices) about their area-weighted mean normal (the z
+    /// axis if that is zero): it holds every vertex, so every triangle (their convex hulls).
+    pub(super) fn of(mesh: &Mesh, triangles: &[u32]) -> Self {
+        let corners = || triangles.iter().flat_map(|&t| mesh.corners(t as usize));
+        let sum: Vector3<f64> = triangles
+            .iter()
+            .map(|&t| mesh.scaled_normal(t as usize))
+            .sum();
+        let n = sum.try_normalize(0.0).unwrap_or_else(Vector3::z);
+        // Across it: n crossed with the coordinate axis it is least along.
+        let k = n.iamin();
+        let u = n.cross(&Vector3::ith(k, 1.0)).normalize();
+        let axes = [u, n.cross(&u), n];
+        let origin = corners().next().unwrap_or_default();
+        let (mut low, mut high) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+        for p in corners() {
+            for k in 0..3 {
+                let x = axes[k].dot(&(p - origin));
+                low[k] = low[k].min(x);
+                high[k] = high[k].max(x);
+            }
+        }
+        // Rounding: the coordinates of a point and the axes' orthogonality err by about 1e-16
+        // of the distances involved; 1e-12 of the box's size and 1e-15 m covers it.
+        let size = (0..3).map(|k| high[k] - low[k]).fold(0.0, f64::max);
+        let margin = 1e-12 * size + 1e-15;
+        for k in 0..3 {
+            low[k] -= margin;
+            high[k] += margin;
+        }
+        Self {
+            origin,
+            axes,
+            low,
+            high,
+        }
+    }
+
+    /// The squared distance from `c` to the box: a lower bound on the squared distance from
+    /// `c` to any of the triangles.
+    #[inline]
+    pub(super) fn lower_bound_squared(&self, c: &Vector3<f64>) -> f64 {
+        let q = c - self.origin;
+        let mut d2 = 0.0;
+        for k in 0..3 {
+            let x = self.axes[k].dot(&q);
+            let gap = (self.low[k] - x).max(x - self.high[k]).max(0.0);
+            d2 += gap * gap;
+        }
+        d2
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::super::distance::point_triangle_distance;
@@ -251,6 +323,11 @@ mod tests {
                         assert!(
                             lb <= nearest + 1e-18,
                             "axis bound {lb} > {nearest}, node {n}"
+                        );
+                        let lb = half.boxes[n].lower_bound_squared(&c).sqrt();
+                        assert!(
+                            lb <= nearest + 1e-18,
+                            "box bound {lb} > {nearest}, node {n}"
                         );
                         for (k, f) in half.focal.iter().enumerate() {
                             let delta = c - f.point;

@@ -1,7 +1,8 @@
 //! Ball/wall contact queries on a pocket mesh. Its file `parry.rs` is the only one of the crate
 //! that names parry3d: its math types stay there, the API takes and returns `[f64; 3]`. The
 //! search of the mesh (which triangles can hold the nearest point) is this module's; the
-//! nearest point of each triangle it searches is parry's triangle projection.
+//! nearest point of each triangle it searches is the centre's foot on its plane where that falls
+//! inside it, else parry's triangle projection.
 //!
 //! | file | what it holds |
 //! |---|---|

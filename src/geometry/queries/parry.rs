@@ -1,7 +1,9 @@
 //! The one file of the crate that names parry3d: a leaf's triangle ([`Tri`]), whose nearest
 //! point to a ball centre is parry's projection onto the triangle (Voronoi regions of its
 //! vertices, edges and face; degenerate triangles included), with what the plane test before
-//! it needs. Its types stay here: the rest of the module sees nalgebra vectors.
+//! it needs, and the face region's test that spares the projection where the centre's foot on
+//! the plane falls inside the triangle (then the foot is the nearest point). Its types stay
+//! here: the rest of the module sees nalgebra vectors.
 
 use crate::geometry::mesh::Mesh;
 use nalgebra::Vector3;
@@ -17,12 +19,14 @@ use parry3d_f64::shape::Triangle;
 pub(super) struct Tri {
     pub(super) a: Vector3<f64>,
     shape: Triangle,
-    /// Unit normal (zero for a degenerate triangle), and how far the triangle's points can be
-    /// from the plane through `a` normal to it: the height of `b` and `c` above it, and a
-    /// margin for rounding. The distance from a point to the triangle is at least its height
-    /// above that plane less `flat`, whatever the normal's accuracy.
+    /// Unit normal (zero for a degenerate triangle).
     pub(super) normal: Vector3<f64>,
-    pub(super) flat: f64,
+    /// The dual basis of the edges `ab`, `ac` in the plane: a point `q` of the plane is
+    /// `a + u ab + v ac` with `u = dual_u . (q - a)`, `v = dual_v . (q - a)` (both in the
+    /// plane, so a point off it gives its foot's coordinates). Zero for a degenerate triangle,
+    /// whose face region is never taken.
+    dual_u: Vector3<f64>,
+    dual_v: Vector3<f64>,
     /// m^2 (zero for a degenerate triangle), and the centroid.
     pub(super) area: f64,
     pub(super) centroid: Vector3<f64>,
@@ -35,24 +39,77 @@ impl Tri {
         let [a, b, c] = mesh.corners(t);
         let (ab, ac) = (b - a, c - a);
         let normal = mesh.normal(t);
+        // Gram matrix [[ab.ab, ab.ac], [ab.ac, ac.ac]] inverted: dual_u = (ac.ac ab - ab.ac ac)
+        // / det, dual_v = (ab.ab ac - ab.ac ab) / det. A triangle whose determinant is not
+        // clearly positive (thin to 1e-10 of its edges' squared lengths) has no face region:
+        // parry projects it.
+        let (uu, uv, vv) = (ab.dot(&ab), ab.dot(&ac), ac.dot(&ac));
+        let det = uu * vv - uv * uv;
+        let (dual_u, dual_v) = if normal != Vector3::zeros() && det > 1e-10 * uu * vv {
+            ((vv * ab - uv * ac) / det, (uu * ac - uv * ab) / det)
+        } else {
+            (Vector3::zeros(), Vector3::zeros())
+        };
         Self {
             a,
             shape: Triangle::new(to_parry(&a), to_parry(&b), to_parry(&c)),
             normal,
-            flat: normal.dot(&ab).abs().max(normal.dot(&ac).abs())
-                + 1e-12 * (ab.norm() + ac.norm()),
+            dual_u,
+            dual_v,
             area: mesh.area_of(t),
             centroid: mesh.centroid(t),
             original: t as u32,
         }
     }
 
-    /// The point of the triangle nearest `p` (parry's projection onto the triangle as a
-    /// surface, Voronoi regions of its vertices, edges and face).
+    /// The point of the triangle nearest `p`: the foot of `p` on the plane when it falls
+    /// inside the triangle (its coordinates `u, v >= 0`, `u + v <= 1`: the face's Voronoi
+    /// region, Ericson, *Real-Time Collision Detection*, 2005, §5.1.5), else parry's
+    /// projection onto the triangle as a surface (Voronoi regions of its vertices and edges;
+    /// degenerate triangles). The two agree on the region's border, where the foot lies on an
+    /// edge.
     #[inline]
     pub(super) fn nearest(&self, p: &Vector3<f64>) -> Vector3<f64> {
+        let ap = p - self.a;
+        let (u, v) = (self.dual_u.dot(&ap), self.dual_v.dot(&ap));
+        if u >= 0.0 && v >= 0.0 && u + v <= 1.0 && self.dual_u != Vector3::zeros() {
+            return p - self.normal.dot(&ap) * self.normal;
+        }
         let q = self.shape.project_local_point(to_parry(p), false).point;
         Vector3::new(q.x, q.y, q.z)
+    }
+}
+
+/// What the plane test of a triangle reads, kept apart from its [`Tri`] (56 bytes against
+/// 208) so that a leaf's tests read little memory:
+/// a vertex `a`, the unit normal (zero for a degenerate triangle), and how far the triangle's
+/// points can be from the plane through `a` normal to it (the height of `b` and `c` above it,
+/// and a margin for rounding).
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Plane {
+    a: Vector3<f64>,
+    normal: Vector3<f64>,
+    flat: f64,
+}
+
+impl Plane {
+    pub(super) fn new(mesh: &Mesh, t: usize) -> Self {
+        let [a, b, c] = mesh.corners(t);
+        let (ab, ac) = (b - a, c - a);
+        let normal = mesh.normal(t);
+        Self {
+            a,
+            normal,
+            flat: normal.dot(&ab).abs().max(normal.dot(&ac).abs())
+                + 1e-12 * (ab.norm() + ac.norm()),
+        }
+    }
+
+    /// A lower bound on the distance from `p` to the triangle: its height above the plane
+    /// less `flat`, whatever the normal's accuracy, m.
+    #[inline]
+    pub(super) fn height(&self, p: &Vector3<f64>) -> f64 {
+        (self.normal.dot(&(p - self.a)).abs() - self.flat).max(0.0)
     }
 }
 
@@ -117,11 +174,19 @@ mod tests {
             let mesh = Mesh::new(vec![a.into(), b.into(), c.into()], vec![[0, 1, 2]]);
             let tri = Tri::new(&mesh, 0);
             let p = r3(3.0) - Vector3::repeat(1.0);
-            let d = (tri.nearest(&p) - p).norm();
+            let nearest = tri.nearest(&p);
+            let d = (nearest - p).norm();
             let exact = point_triangle_distance(&p, &[a, b, c]);
             assert!((d - exact).abs() < 1e-13, "{i}: {d} vs {exact}");
-            let ap = p - tri.a;
-            assert!((tri.normal.dot(&ap).abs() - tri.flat).max(0.0) <= exact + 1e-15);
+            // The face region's foot is parry's point (to rounding, 1e-13 of the unit
+            // triangle).
+            let q = tri.shape.project_local_point(to_parry(&p), false).point;
+            let by_parry = Vector3::new(q.x, q.y, q.z);
+            assert!(
+                (nearest - by_parry).norm() < 1e-13,
+                "{i}: {nearest} vs {by_parry}"
+            );
+            assert!(Plane::new(&mesh, 0).height(&p) <= exact + 1e-15);
         }
     }
 }

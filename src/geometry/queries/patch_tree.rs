@@ -7,10 +7,10 @@
 //! [module docs](super), "Trees of patches"); and, by the same descent with the ball radius as
 //! its limit, the overlap's direction ("Contact normal").
 
-use super::bounds::{AxisBound, Cone, ShellBound};
+use super::bounds::{AxisBound, Cone, PatchBox, ShellBound};
 use super::distance::{Axis, point_triangle_distance};
 use super::focal::{FOCAL_REACH, Focal, find_focal_points};
-use super::parry::Tri;
+use super::parry::{Plane, Tri};
 use crate::geometry::mesh::Mesh;
 use nalgebra::Vector3;
 
@@ -131,13 +131,16 @@ pub(super) struct Node {
     pub(super) children: Option<[u32; 2]>,
 }
 
-/// One half of the pocket: its triangles (in the order of the tree's leaves), the tree (root
-/// first), its focal points, and the bound of every node about every focal point
+/// One half of the pocket: its triangles (in the order of the tree's leaves) and their planes
+/// (the same order), the tree (root first) and every node's box (the same order; the search
+/// uses the leaves'), its focal points, and the bound of every node about every focal point
 /// (`shells[node * focal.len() + k]`).
 #[derive(Debug, Clone, Default)]
 pub(super) struct Half {
     pub(super) tris: Vec<Tri>,
+    planes: Vec<Plane>,
     pub(super) nodes: Vec<Node>,
+    pub(super) boxes: Vec<PatchBox>,
     pub(super) focal: Vec<Focal>,
     pub(super) shells: Vec<ShellBound>,
 }
@@ -168,13 +171,23 @@ impl Half {
                 children,
             })
             .collect();
+        let boxes = ranges
+            .iter()
+            .map(|&(range, _)| PatchBox::of(mesh, &members[range[0] as usize..range[1] as usize]))
+            .collect();
         let tris = members
             .iter()
             .map(|&t| Tri::new(mesh, t as usize))
             .collect();
+        let planes = members
+            .iter()
+            .map(|&t| Plane::new(mesh, t as usize))
+            .collect();
         let mut half = Self {
             tris,
+            planes,
             nodes,
+            boxes,
             focal: Vec::new(),
             shells: Vec::new(),
         };
@@ -299,9 +312,9 @@ impl Half {
             }
         };
         let leaves = self.search_leaves(axis, centre, limit(best2), |first, tris| {
-            for (i, tri) in tris.iter().enumerate() {
-                let ap = centre - tri.a;
-                let height = (tri.normal.dot(&ap).abs() - tri.flat).max(0.0);
+            let planes = &self.planes[first as usize..first as usize + tris.len()];
+            for (i, (plane, tri)) in planes.iter().zip(tris).enumerate() {
+                let height = plane.height(centre);
                 let limit2 = limit(best2);
                 // Strictly: a triangle as near as the best may share its point ([`closer`]).
                 if height * height > limit2 {
@@ -337,12 +350,11 @@ impl Half {
         let mut found = None;
         let mut best2 = max_dist * max_dist;
         for &i in set.triangles() {
-            let tri = &self.tris[i as usize];
-            let ap = centre - tri.a;
-            let height = (tri.normal.dot(&ap).abs() - tri.flat).max(0.0);
+            let height = self.planes[i as usize].height(centre);
             if height * height > best2 {
                 continue;
             }
+            let tri = &self.tris[i as usize];
             let point = tri.nearest(centre);
             let d2 = (centre - point).norm_squared();
             if closer(d2, tri.original, best2, &found) {
@@ -475,14 +487,15 @@ impl Half {
         }
         let k_count = self.focal.len();
         // Squared lower bound of a node's distance: the larger of the shell's (first, the
-        // tighter near a scar) and the axis bound's (only if the shell's is below the limit).
+        // tighter near a scar) and the axis bound's (only if the shell's is below the limit),
+        // and for a leaf its box's (only if those are below the limit).
         let bound = |node: u32, limit2: f64| -> f64 {
             let axis_bound = || {
                 self.nodes[node as usize]
                     .bound
                     .lower_bound_squared(s, &dir, t)
             };
-            match focal {
+            let lb = match focal {
                 Some((k, f_dir, e)) => {
                     let lb =
                         self.shells[node as usize * k_count + k].lower_bound_squared(&f_dir, e);
@@ -493,6 +506,11 @@ impl Half {
                     }
                 }
                 None => axis_bound(),
+            };
+            if lb < limit2 && self.nodes[node as usize].children.is_none() {
+                lb.max(self.boxes[node as usize].lower_bound_squared(centre))
+            } else {
+                lb
             }
         };
         let mut limit2 = limit2;
