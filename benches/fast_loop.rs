@@ -212,7 +212,7 @@ fn guard(revolutions: f64) {
         cagewear::observed::dynamics_summary::DynamicsSummary::of_run(&model, &setup, revolutions)
             .expect("run")
     };
-    let resolved = summary(&[]);
+    let resolved = summary(&["integrator.method=\"dopri5\"".to_string()]);
     let fast = summary(&["integrator.method=\"ros34pw2\"".to_string()]);
     let checks = cagewear::observed::accuracy_guard::compare(&fast, &resolved);
     println!("accuracy guard, fast against resolved, {revolutions} revolutions:");

@@ -322,7 +322,8 @@ fn mesh_files_load_and_bad_ones_are_rejected() {
 /// The regime classifier and the force balance on real runs of the reference bearing, 150
 /// shaft revolutions each (the first 20 a transient): the study's 500 N rotating radial load
 /// (load-locked whirl), 100 N (ball-set whirl, the study's regime), 500 N not rotating
-/// (parked) and none (erratic). In each, the time-mean force balance in the whirl's frame closes to 2 % of the
+/// (parked) and 100 N with 0.6 mm pockets (erratic; pure thrust, which read erratic here
+/// before, was the cage's start spiralling out to its land: `src/stability/cage-regimes.md`). In each, the time-mean force balance in the whirl's frame closes to 2 % of the
 /// larger of the centripetal force `m e W^2` and the land's force (Newton's law for a steady
 /// orbit: the contacts' radial sum is `-m e W^2`, their tangential sum 0; the runs close to
 /// 0.2 %); the rotating-load cases'
@@ -339,8 +340,15 @@ fn real_runs_get_their_regimes_and_balance_their_forces() {
             vec!["operating.radial_load_rotates_with_shaft=false"],
             Regime::Parked,
         ),
-        // Pure thrust: nothing organises the pockets, the orbit radius spreads.
-        (vec!["operating.radial_load_n=0"], Regime::Erratic),
+        // Pockets looser than the land clearance at a light load: the whirl loses its steady
+        // drive and reverses (`src/stability/cage-regimes.md`).
+        (
+            vec![
+                "operating.radial_load_n=100",
+                "cage.pocket.clearance_mm=0.6",
+            ],
+            Regime::Erratic,
+        ),
     ];
     for (overrides, expected) in cases {
         let mut settings = vec!["run.transient_revolutions=20"];
@@ -352,7 +360,9 @@ fn real_runs_get_their_regimes_and_balance_their_forces() {
         assert_eq!(s.regime, expected, "{name}: {}", s.criterion);
         let c = b.centripetal_n;
         let scale = c.max(b.land_radial_n.abs());
-        assert!(scale > 1.0, "{name}: {b:?}");
+        // A balance of real forces, not of rounding: the erratic cage's are the smallest
+        // (0.9 N centripetal, its land force 0.7 N).
+        assert!(scale > 0.5, "{name}: {b:?}");
         let radial = b.land_radial_n + b.pockets_radial_n + c;
         let tangential = b.land_tangential_n + b.pockets_tangential_n;
         assert!(

@@ -18,7 +18,11 @@ use common::model;
 /// orbital and spin speeds within 1.5 %, contact angles within 0.2 deg. The free cage only
 /// rides along: its pockets carry the balls' share of its friction drag, below a thousandth of
 /// the race loads, and that share, which differs from pocket to pocket as the cage floats,
-/// is all that sets the balls apart (loads alike to 1e-4).
+/// is all that sets the balls apart: loads alike to 3e-3. Measured: 1.2e-3 on the fast path
+/// (the default), whose cage has moved onto its land by now and whirls with the ball set
+/// (pocket loads 0.04 to 0.14 N, uneven round the cage); 1e-4 on the resolved path, whose
+/// cage is still near its centre in this window (`src/stability/cage-regimes.md`: under pure
+/// thrust the cage spirals out from its centred start, at a time that depends on the start).
 #[test]
 fn pure_thrust_steady_state_matches_quasi_static() {
     let model = model(&["operating.radial_load_n=0"]);
@@ -68,7 +72,7 @@ fn pure_thrust_steady_state_matches_quasi_static() {
             qs.spin_speed_rad_s
         );
         assert!(
-            rel(b.inner_load_mean_n, s.balls[0].inner_load_mean_n) < 1e-4,
+            rel(b.inner_load_mean_n, s.balls[0].inner_load_mean_n) < 3e-3,
             "ball {j} differs from ball 0"
         );
         assert!(

@@ -1,6 +1,6 @@
-//! The fast path (`integrator.method = "ros34pw2"`: linearly implicit in each ball's race
-//! contacts, the balls in cylindrical coordinates) against the fully resolved explicit model
-//! (`dopri5`, the default) on the reference: the accuracy guard of
+//! The fast path (`integrator.method = "ros34pw2"`, the default: linearly implicit in each
+//! ball's race contacts, the balls in cylindrical coordinates) against the fully resolved
+//! explicit model (`dopri5`) on the reference: the accuracy guard of
 //! `cagewear::observed::accuracy_guard` on a short run. The benchmark (`cargo bench --bench
 //! fast_loop`) runs the same guard over 200 revolutions.
 
@@ -23,8 +23,8 @@ fn summary(overrides: &[&str], revolutions: f64) -> DynamicsSummary {
 /// 0.002 %, 0.013 %, 1.0 %.
 #[test]
 fn the_fast_path_keeps_the_resolved_answers() {
-    let resolved = summary(&[], 40.0);
-    let fast = summary(&["integrator.method=ros34pw2"], 40.0);
+    let resolved = summary(&["integrator.method=dopri5"], 40.0);
+    let fast = summary(&[], 40.0);
     let checks = accuracy_guard::compare(&fast, &resolved);
     let table = accuracy_guard::report(&checks);
     println!("{table}");

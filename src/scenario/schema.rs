@@ -421,30 +421,36 @@ impl Default for QuasiStaticOptions {
     }
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum IntegratorMethod {
     /// Fehlberg 4(5), as in the reference study.
     Rkf45,
-    /// Dormand-Prince 5(4).
+    /// Dormand-Prince 5(4): the fully resolved model, the reference the fast path is guarded
+    /// against. It resolves each ball's 70-80 kHz ringing on its Hertz contacts.
     Dopri5,
-    /// The fast path: Rang & Angermann's Rosenbrock-W ROS34PW2 (order 3, L-stable), linearly
-    /// implicit in each ball's race contacts and the inner ring, the balls in cylindrical
-    /// coordinates: it damps the balls' unresolved contact vibration instead of resolving it
-    /// (`src/dynamics/integrator/rosenbrock.rs`; its accuracy guard against DOPRI5 in
-    /// `tests/fast_path.rs` and `cargo bench --bench fast_loop`).
+    /// The fast path, the default: Rang & Angermann's Rosenbrock-W ROS34PW2 (order 3,
+    /// L-stable), linearly implicit in each ball's race contacts, the inner ring and the cage's
+    /// land contact, the balls in cylindrical coordinates: it damps the balls' unresolved
+    /// contact vibration instead of resolving it (`src/dynamics/integrator/rosenbrock.rs`).
+    /// The default because it keeps the resolved model's answers at the reference (its
+    /// accuracy guard against DOPRI5: `tests/fast_path.rs`, `cargo bench --bench fast_loop`,
+    /// and the reference life within 2 % over four replicates each, README "Speed of the fast
+    /// loop") at a third of its time; `cagewear guard SCENARIO` checks another operating point,
+    /// and says when that scenario should set `dopri5`.
+    #[default]
     Ros34pw2,
 }
 
-/// The fast loop's adaptive embedded Runge-Kutta integrator. The error of a step is measured
-/// per state component against `absolute + relative * |y|`, with the absolute tolerance of the
-/// component's kind. The defaults were chosen so that tightening all of them tenfold moves no
-/// per-ball load, angle, speed or slip mean of the reference run's summary (60 revolutions) by
-/// more than 1 % (`cargo bench --bench fast_loop`, measured: 0.53 %, an outer-race slip speed;
-/// the power loss 0.02 %). The pocket-load means move more, 13 %: they are the statistics of
-/// the cage's chaotic impacts, and any change of the trajectory changes them over a run this
-/// short. At these tolerances the step (about 2.5 us) is set as much by the traction's
-/// stability as by accuracy: ten times looser gives 465 steps a revolution instead of 492.
+/// The fast loop's adaptive integrator. The error of a step is measured per state component
+/// against `absolute + relative * |y|`, with the absolute tolerance of the component's kind.
+/// The defaults were chosen on the resolved path (DOPRI5) so that tightening all of them
+/// tenfold moves no per-ball load, angle, speed or slip mean of the reference run's summary
+/// (60 revolutions) by more than 1 % (`cargo bench --bench fast_loop`, measured: 0.53 %, an
+/// outer-race slip speed; the power loss 0.02 %); the pocket-load means move more, 13 %: they
+/// are the statistics of the cage's chaotic impacts. The fast path (the default method) runs
+/// at the same tolerances, its accuracy guard against the resolved path too; looser ones for
+/// it alone fail that guard (README, "Speed of the fast loop").
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Integrator {
@@ -461,7 +467,7 @@ pub struct Integrator {
 impl Default for Integrator {
     fn default() -> Self {
         Self {
-            method: IntegratorMethod::Dopri5,
+            method: IntegratorMethod::default(),
             relative_tolerance: 1e-4,
             absolute_tolerance_position_m: 1e-8,
             absolute_tolerance_velocity_m_s: 1e-4,

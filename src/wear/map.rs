@@ -119,11 +119,16 @@ impl WearMapSink {
         &self.map
     }
 
-    /// Lay `volume` onto pocket `j` around its contact spots.
+    /// Lay `volume` onto pocket `j` around its contact spots. A step's volume may be negative:
+    /// the fast path's ROS34PW2 weighs its second stage by `b2 = -1.22`, so a contact that
+    /// stage sees more of than the others wears less than nothing over the step, which the
+    /// steps beside it make up for. Laid with its sign, the map sums to the integral the
+    /// rates are (`tests/wear_reference.rs`); dropped, it would sum to more (0.2 % of a lightly
+    /// worn pocket over 10 revolutions).
     fn spread_pocket(&mut self, j: usize, volume: f64) {
         let count = self.last_spot_count[j] as usize;
         let total_load: f64 = self.last_spots[j][..count].iter().map(|s| s.load).sum();
-        if count == 0 || total_load <= 0.0 || volume <= 0.0 {
+        if count == 0 || total_load <= 0.0 || volume == 0.0 {
             return;
         }
         for spot in self.last_spots[j][..count].to_vec() {
@@ -185,7 +190,8 @@ impl WearMapSink {
             .iter()
             .map(|&(i, p, v)| p * v * self.land_areas[i as usize])
             .sum();
-        if total <= 0.0 || volume <= 0.0 {
+        // A negative step's volume too, as for the pockets.
+        if total <= 0.0 || volume == 0.0 {
             return;
         }
         for &(i, p, v) in &self.last_land_faces {
