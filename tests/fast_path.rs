@@ -41,7 +41,7 @@ fn the_fast_path_keeps_the_resolved_answers() {
 /// `cagewear guard` on the reference: both paths side by side over 20 revolutions, exit 0 and
 /// `guard.json` saying it passes at the default tolerances; at tolerances a hundred times
 /// looser (both paths) the fast path's per-ball means move by far more than 1 % and the
-/// command says which checks fail and that the scenario should keep `dopri5`, exit status 3.
+/// command says which checks fail and that the scenario should set `dopri5`, exit status 3.
 /// An override for the fast path alone (`--fast-set integrator.max_step_s=1e-6`) reaches it
 /// alone: its longest step is 1 us, the resolved path's longer (about 2.5 us), and
 /// `guard.json` lists it.

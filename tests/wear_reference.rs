@@ -37,8 +37,9 @@ fn run(m: &Model, revolutions: f64) -> (WearRatesSink, WearMapSink) {
 }
 
 /// The map's integral equals its interface's volumetric rate: every accepted step's worn
-/// volume is laid onto the faces in full, a negative one too (1e-3 relative: the rates average from the first
-/// sample, the maps from the end of the first step, a microsecond later).
+/// volume is laid onto the faces in full, a negative one too (1e-3 relative: the rates
+/// average from the first sample, the maps from the end of the first step, a microsecond
+/// later).
 #[test]
 fn maps_integrate_to_the_volumetric_rates() {
     let m = model(&[]);

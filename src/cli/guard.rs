@@ -1,7 +1,7 @@
 //! `guard`: the fast path (`integrator.method = "ros34pw2"`) against the fully resolved model
 //! (`dopri5`) at the scenario's operating point, side by side on two threads, checked by
 //! [`cagewear::observed::accuracy_guard`]. Exit status 0 when every check holds, 3 when one
-//! fails (the scenario should then keep the resolved path).
+//! fails (the scenario should then set the resolved path, `integrator.method = "dopri5"`).
 
 use super::{Failure, create_dir, write};
 use cagewear::dynamics::Setup;
@@ -83,7 +83,7 @@ pub fn guard(
             .collect();
         Err(Failure {
             message: format!(
-                "the fast path's guard fails for this scenario ({}): keep integrator.method = \"dopri5\"",
+                "the fast path's guard fails for this scenario ({}): set integrator.method = \"dopri5\"",
                 failed.join(", ")
             ),
             status: 3,

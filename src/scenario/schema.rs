@@ -446,11 +446,13 @@ pub enum IntegratorMethod {
 /// against `absolute + relative * |y|`, with the absolute tolerance of the component's kind.
 /// The defaults were chosen on the resolved path (DOPRI5) so that tightening all of them
 /// tenfold moves no per-ball load, angle, speed or slip mean of the reference run's summary
-/// (60 revolutions) by more than 1 % (`cargo bench --bench fast_loop`, measured: 0.53 %, an
-/// outer-race slip speed; the power loss 0.02 %); the pocket-load means move more, 13 %: they
-/// are the statistics of the cage's chaotic impacts. The fast path (the default method) runs
-/// at the same tolerances, its accuracy guard against the resolved path too; looser ones for
-/// it alone fail that guard (README, "Speed of the fast loop").
+/// (60 revolutions) by more than 1 % (`cargo bench --bench fast_loop` when DOPRI5 was the
+/// default, measured: 0.53 %, an outer-race slip speed; the power loss 0.02 %); the
+/// pocket-load means move more, 13 %: they are the statistics of the cage's chaotic impacts.
+/// The fast path (the default method, which the bench's first part now measures) runs at the
+/// same tolerances: tenfold tighter moves its per-ball means by 0.175 % and its power loss by
+/// 0.0025 % (200 revolutions); looser ones for it alone fail its accuracy guard (README,
+/// "Speed of the fast loop").
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Integrator {

@@ -120,11 +120,13 @@ impl WearMapSink {
     }
 
     /// Lay `volume` onto pocket `j` around its contact spots. A step's volume may be negative:
-    /// the fast path's ROS34PW2 weighs its second stage by `b2 = -1.22`, so a contact that
-    /// stage sees more of than the others wears less than nothing over the step, which the
-    /// steps beside it make up for. Laid with its sign, the map sums to the integral the
-    /// rates are (`tests/wear_reference.rs`); dropped, it would sum to more (0.2 % of a lightly
-    /// worn pocket over 10 revolutions).
+    /// the methods weigh some stages negatively (ROS34PW2's `b2 = -1.22`, DOPRI5's
+    /// `b5 = -2187/6784`), so a contact those stages see more of than the others wears less
+    /// than nothing over the step, which the steps beside it make up for. Laid with its sign,
+    /// the map sums to the integral the rates are (`tests/wear_reference.rs`); dropped, it
+    /// summed to more (0.2 % of a lightly worn pocket over 10 fast-path revolutions). A face
+    /// reached only by such steps can end slightly negative (removal then moves its vertices
+    /// out by that much; the depth criteria read the largest depth).
     fn spread_pocket(&mut self, j: usize, volume: f64) {
         let count = self.last_spot_count[j] as usize;
         let total_load: f64 = self.last_spots[j][..count].iter().map(|s| s.load).sum();

@@ -8,10 +8,10 @@
 //! |---|---|
 //! | `mod.rs` | the API: [`PocketQuery`] (construction, broad phase, the halves' merge), [`Contacts`], [`WallMemory`], [`PocketAxis`] |
 //! | `patch_tree.rs` | a half's tree of patches and its nearest-point search |
-//! | `bounds.rs` | the nodes' exact lower bounds on the distance, about the axis and about a focal point |
+//! | `bounds.rs` | the nodes' exact lower bounds on the distance, about the axis and about a focal point, and a leaf's box about its own normal |
 //! | `focal.rs` | finding a half's focal points (the centres of conforming wear scars) |
 //! | `distance.rs` | the pocket axis and exact point/line-to-segment/triangle distances |
-//! | `parry.rs` | a leaf's triangle and its nearest point, by parry3d |
+//! | `parry.rs` | a leaf's triangle and its nearest point (the face region's foot, else parry3d's projection), and its plane test |
 //! | `test_pockets.rs` | the reference and scarred pockets the tests share |
 //!
 //! A [`PocketQuery`] holds a pocket mesh (pocket frame, m) split into its leading half

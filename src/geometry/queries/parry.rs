@@ -156,9 +156,10 @@ mod tests {
     use super::super::test_pockets::Lcg;
     use super::*;
 
-    /// parry's nearest point of a triangle ([`Tri::nearest`]) against the plane-or-edges
-    /// distance ([`point_triangle_distance`]): random triangles (acute, obtuse, thin) and
-    /// points all around them, in every region; and the plane test's slack `flat` holds.
+    /// The nearest point of a triangle ([`Tri::nearest`]: the face region's foot, or parry's
+    /// projection) against the plane-or-edges distance ([`point_triangle_distance`]) and
+    /// against parry's projection alone: random triangles (acute, obtuse, thin) and points all
+    /// around them, in every region; and the plane test's lower bound ([`Plane::height`]).
     #[test]
     fn nearest_point_of_a_triangle_is_exact() {
         let mut rng = Lcg(31);
