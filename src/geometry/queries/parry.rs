@@ -35,7 +35,8 @@ pub(super) struct Tri {
 }
 
 impl Tri {
-    pub(super) fn new(mesh: &Mesh, t: usize) -> Self {
+    /// Triangle `t` of `mesh`, and its plane test's data.
+    pub(super) fn new(mesh: &Mesh, t: usize) -> (Self, Plane) {
         let [a, b, c] = mesh.corners(t);
         let (ab, ac) = (b - a, c - a);
         let normal = mesh.normal(t);
@@ -50,7 +51,7 @@ impl Tri {
         } else {
             (Vector3::zeros(), Vector3::zeros())
         };
-        Self {
+        let tri = Self {
             a,
             shape: Triangle::new(to_parry(&a), to_parry(&b), to_parry(&c)),
             normal,
@@ -59,7 +60,14 @@ impl Tri {
             area: mesh.area_of(t),
             centroid: mesh.centroid(t),
             original: t as u32,
-        }
+        };
+        let plane = Plane {
+            a,
+            normal,
+            flat: normal.dot(&ab).abs().max(normal.dot(&ac).abs())
+                + 1e-12 * (ab.norm() + ac.norm()),
+        };
+        (tri, plane)
     }
 
     /// The point of the triangle nearest `p`: the foot of `p` on the plane when it falls
@@ -93,18 +101,6 @@ pub(super) struct Plane {
 }
 
 impl Plane {
-    pub(super) fn new(mesh: &Mesh, t: usize) -> Self {
-        let [a, b, c] = mesh.corners(t);
-        let (ab, ac) = (b - a, c - a);
-        let normal = mesh.normal(t);
-        Self {
-            a,
-            normal,
-            flat: normal.dot(&ab).abs().max(normal.dot(&ac).abs())
-                + 1e-12 * (ab.norm() + ac.norm()),
-        }
-    }
-
     /// A lower bound on the distance from `p` to the triangle: its height above the plane
     /// less `flat`, whatever the normal's accuracy, m.
     #[inline]
@@ -173,7 +169,7 @@ mod tests {
                 r3(1.0)
             };
             let mesh = Mesh::new(vec![a.into(), b.into(), c.into()], vec![[0, 1, 2]]);
-            let tri = Tri::new(&mesh, 0);
+            let (tri, plane) = Tri::new(&mesh, 0);
             let p = r3(3.0) - Vector3::repeat(1.0);
             let nearest = tri.nearest(&p);
             let d = (nearest - p).norm();
@@ -187,7 +183,7 @@ mod tests {
                 (nearest - by_parry).norm() < 1e-13,
                 "{i}: {nearest} vs {by_parry}"
             );
-            assert!(Plane::new(&mesh, 0).height(&p) <= exact + 1e-15);
+            assert!(plane.height(&p) <= exact + 1e-15);
         }
     }
 }

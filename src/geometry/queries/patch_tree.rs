@@ -175,14 +175,7 @@ impl Half {
             .iter()
             .map(|&(range, _)| PatchBox::of(mesh, &members[range[0] as usize..range[1] as usize]))
             .collect();
-        let tris = members
-            .iter()
-            .map(|&t| Tri::new(mesh, t as usize))
-            .collect();
-        let planes = members
-            .iter()
-            .map(|&t| Plane::new(mesh, t as usize))
-            .collect();
+        let (tris, planes) = members.iter().map(|&t| Tri::new(mesh, t as usize)).unzip();
         let mut half = Self {
             tris,
             planes,
