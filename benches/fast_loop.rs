@@ -24,6 +24,27 @@ use cagewear::observed::summary::{SampleStatistics, SummarySink};
 use std::time::Instant;
 
 fn run(overrides: &[String], revolutions: f64) -> (SampleStatistics, dynamics::RunReport, f64) {
+    run_on(1, overrides, revolutions)
+}
+
+/// [`run`] with `threads` for a loop that runs alone ([`dynamics::set_threads`]; this bench
+/// calls it from its main thread, outside any pool, as the `run` and `dynamics` commands do):
+/// 1, its contacts on this thread; 2, shared with a helper thread.
+fn run_on(
+    threads: usize,
+    overrides: &[String],
+    revolutions: f64,
+) -> (SampleStatistics, dynamics::RunReport, f64) {
+    dynamics::set_threads(threads);
+    let out = run_here(overrides, revolutions);
+    dynamics::set_threads(1);
+    out
+}
+
+fn run_here(
+    overrides: &[String],
+    revolutions: f64,
+) -> (SampleStatistics, dynamics::RunReport, f64) {
     let model = common::reference(overrides);
     let setup = Setup::new(&model, &model.operating).expect("setup");
     let transient = 0.25 * revolutions;
@@ -161,7 +182,7 @@ fn main() {
 /// The resolved path (DOPRI5, Cartesian balls) and the fast path (ROS34PW2, cylindrical
 /// balls), pockets as made, every pocket worn, and the bore worn as well, each with the pocket
 /// contact's normal by the nearest point, by the overlap and by the soft-min (the default);
-/// one thread each in turn.
+/// one thread each in turn; then the default path on two threads.
 fn side_by_side(revolutions: f64, worn_pockets: &[String], worn_cage: &[String]) {
     println!("side by side, {revolutions} revolutions, one thread (summary statistics only):");
     println!(
@@ -188,11 +209,31 @@ fn side_by_side(revolutions: f64, worn_pockets: &[String], worn_cage: &[String])
             }
         }
     }
+    println!(
+        "the default path on two threads (a loop that runs alone: its contacts shared with a helper):"
+    );
+    for (pockets, extra) in [
+        ("new", &[][..]),
+        ("worn", worn_pockets),
+        ("+bore", worn_cage),
+    ] {
+        side_by_side_row_on(
+            2,
+            extra,
+            revolutions,
+            &format!("{:10} {pockets:8} {:14}", "fast", "soft_nearest"),
+        );
+    }
 }
 
 /// One row of [`side_by_side`]: `label`, then the run's speed and counts per revolution.
 fn side_by_side_row(overrides: &[String], revolutions: f64, label: &str) {
-    let (_, report, wall) = run(overrides, revolutions);
+    side_by_side_row_on(1, overrides, revolutions, label)
+}
+
+/// [`side_by_side_row`] on `threads` threads ([`run_on`]).
+fn side_by_side_row_on(threads: usize, overrides: &[String], revolutions: f64, label: &str) {
+    let (_, report, wall) = run_on(threads, overrides, revolutions);
     let (s, n) = (&report.integrator, report.shaft_revolutions);
     println!(
         "  {label} {:8.1} {:10.0} {:10.0} {:12.1}",

@@ -145,6 +145,11 @@ enum Command {
 
 pub fn run() -> i32 {
     let cli = Cli::parse();
+    // A fast loop that runs alone (`run` with one segment, `dynamics`) takes a second core
+    // when the system gives the process one (its affinity or quota, not the machine's size).
+    if std::thread::available_parallelism().is_ok_and(|n| n.get() >= 2) {
+        cagewear::dynamics::set_threads(2);
+    }
     let result = match cli.command {
         Command::Check(input) => load(&input).and_then(|s| check::check(&s)),
         Command::QuasiStatic { input, json } => {

@@ -26,9 +26,10 @@
 //! cylindrical coordinates ([`Equations::in_coordinates`], [`BallCoordinates`]).
 //!
 //! The derivative is written through [`super::state::Layout`] and the body/ring packers, never
-//! by raw offsets. The last evaluation's contact outputs stay in [`Equations::contacts`] for the
-//! sinks.
+//! by raw offsets. The last evaluation's contact outputs stay in [`Equations::contacts`],
+//! [`Equations::land`] and [`Equations::land_faces`] for the sinks.
 
+use super::contact_tasks::{ContactTasks, Helper};
 use super::integrator::{Jacobian, JacobianStructure};
 use super::state::{
     self, Ball, BallCoordinates, Cage, InnerRing, Layout, State, Wear, put_body, put_ring,
@@ -47,6 +48,7 @@ use crate::model::{Model, OperatingPoint};
 use crate::operating::OperatingGeometry;
 use nalgebra::{Matrix3, Quaternion, Rotation3, UnitQuaternion, Vector3};
 use rayon::prelude::*;
+use std::sync::Arc;
 
 /// Why the right-hand side could not be evaluated: the model left its range of validity.
 #[derive(Debug, Clone, thiserror::Error)]
@@ -440,8 +442,12 @@ pub struct Equations<'a> {
     scratch: State,
     pub contacts: Vec<BallContacts>,
     pub land: LandOutput,
-    /// What each ball's last pocket query learnt, to skip searches that cannot find a wall.
-    pocket_memory: Vec<WallMemory>,
+    /// The land's touching faces `(face, pressure Pa, sliding speed m/s)` (for wear maps).
+    pub land_faces: Vec<(u32, f64, f64)>,
+    /// The contacts' tasks (each ball's pocket query's memory with them), and their helper
+    /// thread when the loop runs alone ([`Equations::with_helper`]).
+    tasks: Arc<ContactTasks>,
+    helper: Option<Helper>,
     /// The worn-volume rates of the last evaluation, m^3/s.
     wear_rates: Wear,
     /// How the flat vector holds the balls' centres.
@@ -466,9 +472,23 @@ impl<'a> Equations<'a> {
             scratch: template.clone(),
             contacts: vec![BallContacts::default(); params.ball_count],
             land: LandOutput::default(),
-            pocket_memory: vec![WallMemory::default(); params.ball_count],
+            land_faces: Vec::new(),
+            tasks: Arc::new(ContactTasks::new(params.ball_count)),
+            helper: None,
             wear_rates: Wear::zero(params.ball_count),
         }
+    }
+
+    /// The contacts' tasks, for a helper thread to serve ([`Helper::spawn`]).
+    pub(super) fn tasks(&self) -> Arc<ContactTasks> {
+        Arc::clone(&self.tasks)
+    }
+
+    /// The system sharing its contacts with `helper` (serving [`Equations::tasks`]); each
+    /// result the same bits as on one thread.
+    pub(super) fn with_helper(mut self, helper: Helper) -> Self {
+        self.helper = Some(helper);
+        self
     }
 
     /// The state of the last evaluation.
@@ -492,15 +512,14 @@ impl super::integrator::OdeSystem for Equations<'_> {
         let layout = Layout::new(p.ball_count);
 
         let motions = kinematics(p, state);
-        ball_race_contacts(p, state, &motions, &mut self.contacts)?;
-        pocket_contacts(
+        self.land = self.tasks.evaluate(
             p,
             state,
-            &motions.cage,
-            &mut self.pocket_memory,
+            &motions,
+            self.helper.as_ref(),
             &mut self.contacts,
-        );
-        self.land = land_contact(p, &motions.cage, &motions.guide_race);
+            &mut self.land_faces,
+        )?;
         wear_rates(p, &self.contacts, &self.land, &mut self.wear_rates);
 
         for (j, (ball, contacts)) in state.balls.iter().zip(&self.contacts).enumerate() {
@@ -817,7 +836,7 @@ fn cage_land_jacobian(p: &Params, cage: &Cage, motions: &Motions, block: &mut [f
             angular_velocity: Vector3::new(g[6], g[7], g[8]),
             rotation: motions.cage.rotation,
         };
-        let land = land_contact(p, &pose, &motions.guide_race);
+        let land = land_contact(p, &pose, &motions.guide_race, |_, _, _| {});
         let (acceleration, angular) =
             cage_rates(p, &pose, &land.force_on_cage, &land.moment_on_cage);
         [
@@ -863,12 +882,13 @@ fn to_cylindrical_rates(y: &[f64], d: &mut [f64]) {
 }
 
 /// The motions of the rings and the cage at one instant (stage 1's output).
-struct Motions {
-    inner: RaceMotion,
-    outer: RaceMotion,
-    cage: Pose,
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Motions {
+    pub(super) inner: RaceMotion,
+    pub(super) outer: RaceMotion,
+    pub(super) cage: Pose,
     /// The race the cage rides on.
-    guide_race: Pose,
+    pub(super) guide_race: Pose,
 }
 
 /// Stage 1, kinematics: `state => ring and cage motions`. The inner ring's pose and velocity
@@ -883,74 +903,99 @@ fn kinematics(p: &Params, state: &State) -> Motions {
     }
 }
 
-/// Stage 2, ball/race contacts: `ball states, race motions => contacts[j].inner, .outer`
-/// ([`crate::interfaces::ball_race`]). Fails when a ball is not finite or has left its groove
-/// (an approach past [`Params::approach_limit`] is no Hertz contact).
+/// Stages 2 and 3 for ball `j` (at time `t`): its race contacts ([`ball_race_contacts`])
+/// and its pocket's ([`pocket_contact`], with the ball's query `memory`) into `out`. The
+/// balls' contacts and the land's (stage 4) are independent of each other: they are the tasks
+/// of [`super::contact_tasks`], shared with a helper thread when the loop runs alone.
+pub(super) fn ball_contacts(
+    p: &Params,
+    t: f64,
+    j: usize,
+    ball: &Ball,
+    motions: &Motions,
+    memory: &mut WallMemory,
+    out: &mut BallContacts,
+) -> Result<(), RhsError> {
+    (out.inner, out.outer) = ball_race_contacts(p, t, j, ball, motions)?;
+    out.pocket = pocket_contact(p, j, ball, &motions.cage, memory);
+    Ok(())
+}
+
+/// Stage 2, a ball's race contacts: `ball state, race motions => (inner, outer)`
+/// ([`crate::interfaces::ball_race`]). Fails when the ball is not finite or has left its
+/// groove (an approach past [`Params::approach_limit`] is no Hertz contact).
 fn ball_race_contacts(
     p: &Params,
-    state: &State,
+    t: f64,
+    j: usize,
+    ball: &Ball,
     motions: &Motions,
-    contacts: &mut [BallContacts],
-) -> Result<(), RhsError> {
-    let t = state.time;
-    for (j, (ball, out)) in state.balls.iter().zip(contacts.iter_mut()).enumerate() {
-        let pos = &ball.position;
-        if !(pos.x.is_finite() && pos.y.is_finite() && pos.z.is_finite()) {
-            return Err(RhsError::NotFinite {
+) -> Result<(ContactOutput, ContactOutput), RhsError> {
+    let pos = &ball.position;
+    if !(pos.x.is_finite() && pos.y.is_finite() && pos.z.is_finite()) {
+        return Err(RhsError::NotFinite {
+            ball: j,
+            time: t,
+            x: pos.x,
+            y: pos.y,
+            z: pos.z,
+        });
+    }
+    let (ci, co) = race_contacts_of(p, &ball_motion(ball), &motions.inner, &motions.outer);
+    for (c, race) in [(&ci, "inner"), (&co, "outer")] {
+        if c.approach > p.approach_limit {
+            return Err(RhsError::BallLeftGroove {
                 ball: j,
                 time: t,
+                race,
+                approach_m: c.approach,
+                limit_m: p.approach_limit,
                 x: pos.x,
                 y: pos.y,
                 z: pos.z,
             });
         }
-        let (ci, co) = race_contacts_of(p, &ball_motion(ball), &motions.inner, &motions.outer);
-        for (c, race) in [(&ci, "inner"), (&co, "outer")] {
-            if c.approach > p.approach_limit {
-                return Err(RhsError::BallLeftGroove {
-                    ball: j,
-                    time: t,
-                    race,
-                    approach_m: c.approach,
-                    limit_m: p.approach_limit,
-                    x: pos.x,
-                    y: pos.y,
-                    z: pos.z,
-                });
-            }
-        }
-        out.inner = ci;
-        out.outer = co;
     }
-    Ok(())
+    Ok((ci, co))
 }
 
-/// Stage 3, pocket contacts: `ball states, cage pose => contacts[j].pocket`
-/// ([`crate::interfaces::ball_pocket`]); each ball's `memory` lets its query skip a search
+/// Stage 3, a ball's pocket contact: `ball state, cage pose => its pocket's contact`
+/// ([`crate::interfaces::ball_pocket`]); the ball's `memory` lets its query skip a search
 /// that cannot find a wall.
-fn pocket_contacts(
+fn pocket_contact(
     p: &Params,
-    state: &State,
+    j: usize,
+    ball: &Ball,
     cage: &Pose,
-    memory: &mut [WallMemory],
-    contacts: &mut [BallContacts],
-) {
-    for (j, ball) in state.balls.iter().enumerate() {
-        contacts[j].pocket = ball_pocket::contact_remembering(
-            &ball_motion(ball),
-            cage,
-            &p.pocket_frames[j],
-            &p.pocket_queries[j],
-            &mut memory[j],
-            &p.pocket,
-        );
-    }
+    memory: &mut WallMemory,
+) -> PocketOutput {
+    ball_pocket::contact_remembering(
+        &ball_motion(ball),
+        cage,
+        &p.pocket_frames[j],
+        &p.pocket_queries[j],
+        memory,
+        &p.pocket,
+    )
 }
 
 /// Stage 4, land contact: `cage pose, guiding race => land forces`
-/// ([`crate::interfaces::cage_land`]); the fast path's Jacobian calls it with moved poses.
-fn land_contact(p: &Params, cage: &Pose, guide_race: &Pose) -> LandOutput {
-    cage_land::contact(cage, guide_race, &p.guide_faces, &p.land, &p.land_settings)
+/// ([`crate::interfaces::cage_land`]), handing every touching face to `on_face(face, pressure
+/// (Pa), sliding speed (m/s))`; the fast path's Jacobian calls it with moved poses.
+pub(super) fn land_contact(
+    p: &Params,
+    cage: &Pose,
+    guide_race: &Pose,
+    on_face: impl FnMut(usize, f64, f64),
+) -> LandOutput {
+    cage_land::contact_by_face(
+        cage,
+        guide_race,
+        &p.guide_faces,
+        &p.land,
+        &p.land_settings,
+        on_face,
+    )
 }
 
 /// Stage 5, wear rates: `contacts, land => worn-volume rates` (m^3/s), each body of each

@@ -5,6 +5,7 @@
 //! A run: [`Params`] (constants) and [`State`] (plain data) -> integrate to each sample time
 //! -> sample the contact outputs at that time -> hand the sample to the sinks.
 
+mod contact_tasks;
 pub mod equations;
 pub mod integrator;
 pub mod observe;
@@ -15,6 +16,7 @@ use crate::geometry::at_speed::{CageSurfaces, RestSurfaces};
 use crate::model::{Model, OperatingPoint};
 use crate::operating::OperatingGeometry;
 use crate::quasi_static::{self, QuasiStaticError};
+use contact_tasks::Helper;
 pub use equations::{Equations, Params, RhsError};
 use integrator::{Integrator, IntegratorError, OdeSystem};
 use observe::{BallSample, Sample, Sink, StepEvent};
@@ -59,8 +61,9 @@ pub struct RunReport {
     pub transient_revolutions: f64,
     pub integrator: integrator::Stats,
     pub method: integrator::Method,
-    /// Right-hand-side evaluations made to sample outputs (not integration steps).
-    pub sample_evaluations: u64,
+    /// Samples recorded, each from the derivative the next step starts from (none costs an
+    /// evaluation of its own).
+    pub samples: u64,
 }
 
 impl RunReport {
@@ -80,7 +83,7 @@ impl RunReport {
                 max_step_s: a.max_step_s.max(b.max_step_s),
             },
             method: self.method,
-            sample_evaluations: self.sample_evaluations + next.sample_evaluations,
+            samples: self.samples + next.samples,
         }
     }
 }
@@ -149,12 +152,54 @@ impl Setup {
 /// `length`, sampling into `sink`. Returns the report and the end state. On a numerical
 /// failure, the error names the element, the time and carries the last good state; every
 /// sample recorded before it has reached the sink.
+///
+/// With [`set_threads`] at 2 and called from outside any rayon pool (a `run` command's
+/// single segment, the `dynamics` command), the run is the process's only work and shares its
+/// contacts with a helper thread ([`contact_tasks`]); called from a pool's thread (segments
+/// side by side, a sweep's cases, the guard's two paths) it has the cores busy already and
+/// runs on its one thread. The results are the same bits either way.
 pub fn run(
     model: &Model,
     setup: &Setup,
     start: &State,
     length: &RunLength,
     sink: &mut dyn Sink,
+) -> Result<(RunReport, State), DynamicsError> {
+    let alone = THREADS.load(std::sync::atomic::Ordering::Relaxed) >= 2
+        && rayon::current_thread_index().is_none();
+    std::thread::scope(|scope| {
+        let mut equations = Equations::in_coordinates(
+            &setup.params,
+            start,
+            ball_coordinates(integrator_settings(model, setup.params.ball_count).method),
+        );
+        if alone && let Some(helper) = Helper::spawn(scope, equations.tasks(), &setup.params) {
+            equations = equations.with_helper(helper);
+        }
+        integrate(model, setup, start, length, sink, equations)
+    })
+}
+
+/// Threads a fast loop that runs alone uses (1 or 2, [`run`]); 1 unless the program sets it.
+static THREADS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(1);
+
+/// Sets the threads a fast loop that runs alone uses: 2 shares its contacts with a helper
+/// thread, which spins between evaluations (a core kept busy for a 1.5 to 1.7 times faster
+/// loop); 1 (the default, and for any other value) keeps it on its thread. The program sets 2
+/// when the system gives it two cores or more; a library caller running several loops at
+/// once on its own threads should leave it at 1.
+pub fn set_threads(threads: usize) {
+    THREADS.store(threads.clamp(1, 2), std::sync::atomic::Ordering::Relaxed);
+}
+
+/// [`run`] with `equations` (the helper's, if any).
+fn integrate(
+    model: &Model,
+    setup: &Setup,
+    start: &State,
+    length: &RunLength,
+    sink: &mut dyn Sink,
+    mut equations: Equations<'_>,
 ) -> Result<(RunReport, State), DynamicsError> {
     let params = &setup.params;
     let period = 2.0 * std::f64::consts::PI / params.operating.shaft_speed.abs();
@@ -164,20 +209,14 @@ pub fn run(
     let method = settings.method;
     let coordinates = ball_coordinates(method);
     let mut integrator = Integrator::new(settings, state::dimension(params.ball_count));
-    let mut equations = Equations::in_coordinates(params, start, coordinates);
     let mut y = vec![0.0; equations.dimension()];
     start.pack_in(coordinates, &mut y);
-    let mut dy = vec![0.0; y.len()];
     let mut before = y.clone();
     let wants_steps = sink.wants_steps();
-    let mut step_state = start.clone();
     let mut pockets =
         vec![crate::interfaces::ball_pocket::PocketOutput::default(); params.ball_count];
-    let mut land_faces = Vec::new();
-    let mut pocket_memory =
-        vec![crate::geometry::queries::WallMemory::default(); params.ball_count];
     let mut t = start.time;
-    let mut sample_evaluations = 0;
+    let mut samples = 0;
     let t_start = t;
     // A run that continues an earlier one (its start later than 0) does not repeat the sample
     // the earlier one ended with.
@@ -193,12 +232,30 @@ pub fn run(
             state: Box::new(state),
         }
     };
+    let reason = |e: IntegratorError<RhsError>| match e {
+        IntegratorError::StepTooSmall {
+            t,
+            step,
+            error_norm,
+            worst_component,
+        } => format!(
+            "step size collapsed to {step:.3e} s at t = {t:.6e} s (error norm {error_norm:.3e}, worst: {})",
+            describe_component_in(coordinates, worst_component, params.ball_count)
+        ),
+        IntegratorError::NonFinite { t, component } => format!(
+            "non-finite value at t = {t:.6e} s in {}",
+            describe_component_in(coordinates, component, params.ball_count)
+        ),
+        IntegratorError::System(e) => e.to_string(),
+    };
     loop {
         if t >= next_sample - 1e-12 * period {
-            equations
-                .derivative(t, &y, &mut dy)
-                .map_err(|e| fail(t, e.to_string(), &y, start))?;
-            sample_evaluations += 1;
+            // The derivative the next step starts from: the equations' contacts are then those
+            // of (t, y), so sampling costs no evaluation of its own.
+            integrator
+                .derivative_at(&mut equations, t, &y)
+                .map_err(|e| fail(t, reason(e), &y, start))?;
+            samples += 1;
             sink.record(&sample(&equations));
             sample_index += 1;
             next_sample = t_start + sample_index as f64 * dt_sample;
@@ -210,40 +267,30 @@ pub fn run(
         while t < target * (1.0 - 1e-15) {
             before.copy_from_slice(&y);
             let t_before = t;
-            integrator.step(&mut equations, &mut t, &mut y, target).map_err(|e| {
-                let reason = match e {
-                    IntegratorError::StepTooSmall { t, step, error_norm, worst_component } => format!(
-                        "step size collapsed to {step:.3e} s at t = {t:.6e} s (error norm {error_norm:.3e}, worst: {})",
-                        describe_component_in(coordinates, worst_component, params.ball_count)
-                    ),
-                    IntegratorError::NonFinite { t, component } => format!(
-                        "non-finite value at t = {t:.6e} s in {}",
-                        describe_component_in(coordinates, component, params.ball_count)
-                    ),
-                    IntegratorError::System(e) => e.to_string(),
-                };
-                fail(t_before, reason, &before, start)
-            })?;
+            integrator
+                .step(&mut equations, &mut t, &mut y, target)
+                .map_err(|e| fail(t_before, reason(e), &before, start))?;
             let wrapped = coordinates == BallCoordinates::Cylindrical
                 && wrap_azimuths(&mut y, params.ball_count);
             if renormalise_quaternions(&mut y, params.ball_count) || wrapped {
                 integrator.state_modified();
             }
             if wants_steps {
-                step_state.unpack_in(coordinates, t, &y);
-                let land = params.cage_contacts(
-                    &step_state,
-                    &mut pocket_memory,
-                    &mut pockets,
-                    &mut land_faces,
-                );
+                // As for a sample: the step's end is evaluated once, for the next step and
+                // for the sink.
+                integrator
+                    .derivative_at(&mut equations, t, &y)
+                    .map_err(|e| fail(t, reason(e), &y, start))?;
+                for (out, c) in pockets.iter_mut().zip(&equations.contacts) {
+                    *out = c.pocket;
+                }
                 sink.accepted_step(&StepEvent {
                     time: t,
                     step: t - t_before,
                     pockets: &pockets,
-                    land: &land,
-                    land_faces: &land_faces,
-                    state: &step_state,
+                    land: &equations.land,
+                    land_faces: &equations.land_faces,
+                    state: equations.state(),
                 });
             }
         }
@@ -256,7 +303,7 @@ pub fn run(
         transient_revolutions: length.transient_revolutions,
         integrator: integrator.stats().clone(),
         method,
-        sample_evaluations,
+        samples,
     };
     Ok((report, end))
 }

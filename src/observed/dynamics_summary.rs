@@ -67,8 +67,9 @@ pub struct IntegratorSummary {
     pub min_step_s: f64,
     /// Largest accepted step, s.
     pub max_step_s: f64,
-    /// Right-hand-side evaluations made to sample outputs (not integration steps), count.
-    pub sample_evaluations: u64,
+    /// Samples recorded, count (each from the derivative the next step starts from: no
+    /// evaluation of its own).
+    pub samples: u64,
 }
 
 /// The wear maps reduced to figures: the deepest wear on each pocket and on the cage's guiding
@@ -171,7 +172,7 @@ impl IntegratorSummary {
             jacobian_evaluations: i.jacobian_evaluations,
             min_step_s: i.min_step_s,
             max_step_s: i.max_step_s,
-            sample_evaluations: r.sample_evaluations,
+            samples: r.samples,
         }
     }
 }

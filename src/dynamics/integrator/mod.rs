@@ -582,6 +582,23 @@ impl Integrator {
         }
     }
 
+    /// The derivative `f(t, y)` the next step starts from, evaluated now unless it is held
+    /// already (DOPRI5's FSAL stage of the step that ended at `(t, y)`, unless `y` was modified
+    /// since, [`Integrator::state_modified`]). Either way the system's last evaluation is then
+    /// at `(t, y)` when `(t, y)` is where the last accepted step ended (and nothing else
+    /// evaluated the system since): its outputs (contacts, loads) are those of that state,
+    /// so a caller that samples them at a step's end needs no evaluation of its own, and the
+    /// next step makes none at its start.
+    pub fn derivative_at<S: OdeSystem>(
+        &mut self,
+        system: &mut S,
+        t: f64,
+        y: &[f64],
+    ) -> Result<&[f64], IntegratorError<S::Error>> {
+        self.ensure_k0(system, t, y)?;
+        Ok(&self.k[..self.dimension])
+    }
+
     /// Call after the caller modified y between steps (e.g. renormalised quaternions): drops
     /// the FSAL derivative so the next step re-evaluates it (one extra RHS evaluation for
     /// [`Method::Dopri5`]; no effect on the cost of [`Method::Rkf45`]).

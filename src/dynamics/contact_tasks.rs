@@ -1,0 +1,291 @@
+//! Every contact of one evaluation of the right-hand side as tasks: each ball's race and
+//! pocket contacts (task `j` for ball `j`) and the land's (the last task). They are
+//! independent of each other, so the thread evaluating the equations and, for a fast loop that
+//! runs alone, one helper thread ([`ContactTasks::serve`], [`Helper`]) take them in turn; each
+//! result is the same bits whichever thread computes it, and the right-hand side reads them in
+//! ball order.
+//!
+//! **Why a helper of our own, spinning, and not rayon's `join`.** A right-hand side takes
+//! 40 to 250 us and the integrator's own work between two of them a few microseconds. Rayon's
+//! idle threads go to sleep within some tens of microseconds, and on this machine (a KVM
+//! guest) waking one costs about as much as the work it would take: measured, the fast loop
+//! with its contacts under `rayon::join` spent 13 % of its time in the kernel's wake-up path
+//! and its second thread did a seventh of the contacts. The helper instead spins between
+//! evaluations ([`SPINS`], then yields for [`YIELDS`] rounds, then parks until the next is
+//! posted), so a posted evaluation is taken up within a fraction of a microsecond.
+//!
+//! **The protocol.** One atomic word holds the evaluation's number (high 32 bits) and the
+//! next task to take (low 32); a thread takes a task by incrementing it (compare-and-swap, so a
+//! stale number never takes a task of the next evaluation), computes it into the task's slot
+//! (a mutex each, uncontended), and counts it done. The evaluating thread posts, takes tasks
+//! itself until none is left, and waits for the count: at most the helper's last task.
+
+use super::equations::{BallContacts, Motions, Params, RhsError, ball_contacts, land_contact};
+use super::state::{Ball, State};
+use crate::geometry::queries::WallMemory;
+use crate::interfaces::cage_land::LandOutput;
+use std::sync::atomic::{AtomicBool, AtomicU32, AtomicU64, Ordering};
+use std::sync::{Arc, Mutex, RwLock};
+
+/// Rounds a waiting helper spins (about 10 ns each) before it yields.
+const SPINS: u32 = 2_000;
+/// Rounds it then yields the processor (a microsecond or less each when nothing else runs)
+/// before it parks.
+const YIELDS: u32 = 2_000;
+
+/// What the tasks read: the instant's time, the balls' states, the rings' and cage's motions.
+#[derive(Debug, Clone)]
+struct Input {
+    time: f64,
+    balls: Vec<Ball>,
+    motions: Option<Motions>,
+}
+
+/// A ball's task's slot: its contacts, its pocket query's memory, its failure.
+#[derive(Debug, Default)]
+struct BallSlot {
+    contacts: BallContacts,
+    memory: WallMemory,
+    error: Option<RhsError>,
+}
+
+/// The land's task's slot: its output and its touching faces `(face, pressure Pa, sliding
+/// speed m/s)`.
+#[derive(Debug, Default)]
+struct LandSlot {
+    land: LandOutput,
+    faces: Vec<(u32, f64, f64)>,
+}
+
+/// The tasks of one evaluation at a time, and their results.
+#[derive(Debug)]
+pub(super) struct ContactTasks {
+    input: RwLock<Input>,
+    balls: Vec<Mutex<BallSlot>>,
+    land: Mutex<LandSlot>,
+    /// The evaluation's number (high 32 bits) and the next task to take (low 32).
+    claim: AtomicU64,
+    /// Tasks of the current evaluation done.
+    completed: AtomicU32,
+    /// The number of the last evaluation posted (the evaluating thread's only).
+    posted: AtomicU32,
+    stop: AtomicBool,
+    parked: AtomicBool,
+    /// A panic of the helper in a task, handed to the evaluating thread.
+    panic: Mutex<Option<Box<dyn std::any::Any + Send>>>,
+}
+
+impl ContactTasks {
+    pub(super) fn new(ball_count: usize) -> Self {
+        Self {
+            input: RwLock::new(Input {
+                time: 0.0,
+                balls: Vec::new(),
+                motions: None,
+            }),
+            balls: (0..ball_count).map(|_| Mutex::default()).collect(),
+            land: Mutex::default(),
+            // Nothing to take before the first evaluation.
+            claim: AtomicU64::new(u32::MAX as u64),
+            completed: AtomicU32::new(0),
+            posted: AtomicU32::new(0),
+            stop: AtomicBool::new(false),
+            parked: AtomicBool::new(false),
+            panic: Mutex::new(None),
+        }
+    }
+
+    fn count(&self) -> u32 {
+        self.balls.len() as u32 + 1
+    }
+
+    /// Evaluates every task at `state` (its time and balls) and `motions`, with the helper's help when there is
+    /// one, and hands the results over: each ball's contacts into `contacts`, the land's
+    /// touching faces into `faces`; returns the land's output, or the failure of the
+    /// lowest-numbered failing ball.
+    pub(super) fn evaluate(
+        &self,
+        p: &Params,
+        state: &State,
+        motions: &Motions,
+        helper: Option<&Helper>,
+        contacts: &mut [BallContacts],
+        faces: &mut Vec<(u32, f64, f64)>,
+    ) -> Result<LandOutput, RhsError> {
+        {
+            let mut input = lock_write(&self.input);
+            input.time = state.time;
+            input.balls.clear();
+            input.balls.extend_from_slice(&state.balls);
+            input.motions = Some(*motions);
+        }
+        match helper {
+            None => (0..self.count()).for_each(|i| self.run(p, i)),
+            Some(helper) => {
+                let number = self.posted.load(Ordering::Relaxed).wrapping_add(1);
+                self.posted.store(number, Ordering::Relaxed);
+                self.completed.store(0, Ordering::Relaxed);
+                self.claim.store((number as u64) << 32, Ordering::SeqCst);
+                if self.parked.load(Ordering::SeqCst) {
+                    helper.thread.unpark();
+                }
+                self.take(p, number);
+                while self.completed.load(Ordering::Acquire) < self.count() {
+                    std::hint::spin_loop();
+                }
+                if let Some(payload) = lock(&self.panic).take() {
+                    std::panic::resume_unwind(payload);
+                }
+            }
+        }
+        for (out, slot) in contacts.iter_mut().zip(&self.balls) {
+            let slot = lock(slot);
+            if let Some(e) = &slot.error {
+                return Err(e.clone());
+            }
+            *out = slot.contacts;
+        }
+        let land = lock(&self.land);
+        faces.clone_from(&land.faces);
+        Ok(land.land)
+    }
+
+    /// Takes the tasks of evaluation `number` until none is left.
+    fn take(&self, p: &Params, number: u32) {
+        let count = self.count() as u64;
+        let mut claim = self.claim.load(Ordering::Acquire);
+        while claim >> 32 == number as u64 && claim & 0xffff_ffff < count {
+            match self.claim.compare_exchange_weak(
+                claim,
+                claim + 1,
+                Ordering::AcqRel,
+                Ordering::Acquire,
+            ) {
+                Ok(_) => {
+                    let task = (claim & 0xffff_ffff) as u32;
+                    if let Err(payload) =
+                        std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| self.run(p, task)))
+                    {
+                        *lock(&self.panic) = Some(payload);
+                    }
+                    self.completed.fetch_add(1, Ordering::Release);
+                    claim = self.claim.load(Ordering::Acquire);
+                }
+                Err(now) => claim = now,
+            }
+        }
+    }
+
+    /// Task `i`: ball `i`'s contacts, or (the last) the land's.
+    fn run(&self, p: &Params, i: u32) {
+        let input = lock_read(&self.input);
+        let motions = input.motions.as_ref().expect("posted with its motions");
+        match self.balls.get(i as usize) {
+            Some(slot) => {
+                let mut slot = lock(slot);
+                let BallSlot {
+                    contacts,
+                    memory,
+                    error,
+                } = &mut *slot;
+                let j = i as usize;
+                *error =
+                    ball_contacts(p, input.time, j, &input.balls[j], motions, memory, contacts)
+                        .err();
+            }
+            None => {
+                let mut slot = lock(&self.land);
+                let LandSlot { land, faces } = &mut *slot;
+                faces.clear();
+                *land = land_contact(
+                    p,
+                    &motions.cage,
+                    &motions.guide_race,
+                    |i, pressure, speed| faces.push((i as u32, pressure, speed)),
+                );
+            }
+        }
+    }
+
+    /// The helper's loop: takes the tasks of each evaluation posted until stopped, spinning,
+    /// then yielding, then parked in between.
+    pub(super) fn serve(&self, p: &Params) {
+        let mut idle = 0u32;
+        loop {
+            if self.stop.load(Ordering::Acquire) {
+                return;
+            }
+            let claim = self.claim.load(Ordering::Acquire);
+            if claim & 0xffff_ffff < self.count() as u64 {
+                self.take(p, (claim >> 32) as u32);
+                idle = 0;
+                continue;
+            }
+            idle = idle.saturating_add(1);
+            if idle < SPINS {
+                std::hint::spin_loop();
+            } else if idle < SPINS + YIELDS {
+                std::thread::yield_now();
+            } else {
+                // Announce the park, then look once more: the evaluating thread either sees
+                // `parked` and unparks, or posted before and is seen here.
+                self.parked.store(true, Ordering::SeqCst);
+                let claim = self.claim.load(Ordering::SeqCst);
+                if claim & 0xffff_ffff >= self.count() as u64 && !self.stop.load(Ordering::SeqCst) {
+                    std::thread::park();
+                }
+                self.parked.store(false, Ordering::SeqCst);
+                idle = 0;
+            }
+        }
+    }
+}
+
+/// The helper thread of a [`ContactTasks`]: stopped (and so joinable by its scope) when this
+/// is dropped, however the loop that used it ended.
+#[derive(Debug)]
+pub(super) struct Helper {
+    tasks: Arc<ContactTasks>,
+    thread: std::thread::Thread,
+}
+
+impl Helper {
+    /// Spawns the helper of `tasks` in `scope`; none when the system gives no thread (the
+    /// loop then evaluates every task itself).
+    pub(super) fn spawn<'scope, 'env>(
+        scope: &'scope std::thread::Scope<'scope, 'env>,
+        tasks: Arc<ContactTasks>,
+        p: &'env Params,
+    ) -> Option<Self> {
+        let served = Arc::clone(&tasks);
+        let handle = std::thread::Builder::new()
+            .name("fast-loop-helper".into())
+            .spawn_scoped(scope, move || served.serve(p))
+            .ok()?;
+        Some(Self {
+            tasks,
+            thread: handle.thread().clone(),
+        })
+    }
+}
+
+impl Drop for Helper {
+    fn drop(&mut self) {
+        self.tasks.stop.store(true, Ordering::SeqCst);
+        self.thread.unpark();
+    }
+}
+
+/// A slot's lock; a slot poisoned by a panic (handed on by [`ContactTasks::evaluate`]) holds
+/// plain data still readable.
+fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+fn lock_read<T>(m: &RwLock<T>) -> std::sync::RwLockReadGuard<'_, T> {
+    m.read().unwrap_or_else(|e| e.into_inner())
+}
+
+fn lock_write<T>(m: &RwLock<T>) -> std::sync::RwLockWriteGuard<'_, T> {
+    m.write().unwrap_or_else(|e| e.into_inner())
+}
