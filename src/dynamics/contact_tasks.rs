@@ -1,6 +1,7 @@
 //! Every contact of one evaluation of the right-hand side as tasks: each ball's race and
-//! pocket contacts (task `j` for ball `j`) and the land's (the last task). They are
-//! independent of each other, so the thread evaluating the equations and, for a fast loop that
+//! pocket contacts (task `j` for ball `j`) and the land's (the last task); and likewise the
+//! forward differences of the linearly implicit method's `W` (each ball's part, the cage's
+//! block). They are independent of each other, so the thread evaluating the equations and, for a fast loop that
 //! runs alone, one helper thread ([`ContactTasks::serve`], [`Helper`]) take them in turn; each
 //! result is the same bits whichever thread computes it, and the right-hand side reads them in
 //! ball order.
@@ -20,10 +21,15 @@
 //! (a mutex each, uncontended), and counts it done. The evaluating thread posts, takes tasks
 //! itself until none is left, and waits for the count: at most the helper's last task.
 
-use super::equations::{BallContacts, Motions, Params, RhsError, ball_contacts, land_contact};
-use super::state::{Ball, State};
+use super::equations::{
+    BallContacts, BallJacobian, Motions, Params, RhsError, assemble, ball_contacts, ball_jacobian,
+    cage_land_jacobian, land_contact, ring_moves,
+};
+use super::integrator::Jacobian;
+use super::state::{Ball, BallCoordinates, Cage, State};
 use crate::geometry::queries::WallMemory;
 use crate::interfaces::cage_land::LandOutput;
+use crate::interfaces::motion::RaceMotion;
 use std::sync::atomic::{AtomicBool, AtomicU32, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex, RwLock};
 
@@ -33,28 +39,66 @@ const SPINS: u32 = 2_000;
 /// before it parks.
 const YIELDS: u32 = 2_000;
 
-/// What the tasks read: the instant's time, the balls' states, the rings' and cage's motions.
+/// What the tasks compute: the contacts, or `W`'s parts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Work {
+    Contacts,
+    Jacobian,
+}
+
+/// What the tasks read: the instant's time, the balls' states, the rings' and cage's motions;
+/// for `W`, the coordinates, each ball's stiff components, the ring's moved motions and the
+/// cage.
 #[derive(Debug, Clone)]
 struct Input {
+    work: Work,
     time: f64,
     balls: Vec<Ball>,
     motions: Option<Motions>,
+    coordinates: BallCoordinates,
+    stiff: Vec<[f64; 9]>,
+    ring_moves: Vec<(RaceMotion, f64)>,
+    cage: Option<Cage>,
 }
 
-/// A ball's task's slot: its contacts, its pocket query's memory, its failure.
+impl Input {
+    /// The work at `state` (its time and balls) and `motions`.
+    fn set(&mut self, work: Work, state: &State, motions: &Motions) {
+        self.work = work;
+        self.time = state.time;
+        self.balls.clear();
+        self.balls.extend_from_slice(&state.balls);
+        self.motions = Some(*motions);
+    }
+}
+
+/// A ball's task's slot: its contacts, its pocket query's memory, its failure; its part of
+/// `W`.
 #[derive(Debug, Default)]
 struct BallSlot {
     contacts: BallContacts,
     memory: WallMemory,
     error: Option<RhsError>,
+    jacobian: BallJacobian,
 }
 
 /// The land's task's slot: its output and its touching faces `(face, pressure Pa, sliding
-/// speed m/s)`.
-#[derive(Debug, Default)]
+/// speed m/s)`; the cage's block of `W`.
+#[derive(Debug)]
 struct LandSlot {
     land: LandOutput,
     faces: Vec<(u32, f64, f64)>,
+    cage_block: [f64; 81],
+}
+
+impl Default for LandSlot {
+    fn default() -> Self {
+        Self {
+            land: LandOutput::default(),
+            faces: Vec::new(),
+            cage_block: [0.0; 81],
+        }
+    }
 }
 
 /// The tasks of one evaluation at a time, and their results.
@@ -79,9 +123,14 @@ impl ContactTasks {
     pub(super) fn new(ball_count: usize) -> Self {
         Self {
             input: RwLock::new(Input {
+                work: Work::Contacts,
                 time: 0.0,
                 balls: Vec::new(),
                 motions: None,
+                coordinates: BallCoordinates::Cartesian,
+                stiff: Vec::new(),
+                ring_moves: Vec::new(),
+                cage: None,
             }),
             balls: (0..ball_count).map(|_| Mutex::default()).collect(),
             land: Mutex::default(),
@@ -112,32 +161,8 @@ impl ContactTasks {
         contacts: &mut [BallContacts],
         faces: &mut Vec<(u32, f64, f64)>,
     ) -> Result<LandOutput, RhsError> {
-        {
-            let mut input = lock_write(&self.input);
-            input.time = state.time;
-            input.balls.clear();
-            input.balls.extend_from_slice(&state.balls);
-            input.motions = Some(*motions);
-        }
-        match helper {
-            None => (0..self.count()).for_each(|i| self.run(p, i)),
-            Some(helper) => {
-                let number = self.posted.load(Ordering::Relaxed).wrapping_add(1);
-                self.posted.store(number, Ordering::Relaxed);
-                self.completed.store(0, Ordering::Relaxed);
-                self.claim.store((number as u64) << 32, Ordering::SeqCst);
-                if self.parked.load(Ordering::SeqCst) {
-                    helper.thread.unpark();
-                }
-                self.take(p, number);
-                while self.completed.load(Ordering::Acquire) < self.count() {
-                    std::hint::spin_loop();
-                }
-                if let Some(payload) = lock(&self.panic).take() {
-                    std::panic::resume_unwind(payload);
-                }
-            }
-        }
+        lock_write(&self.input).set(Work::Contacts, state, motions);
+        self.dispatch(p, helper);
         for (out, slot) in contacts.iter_mut().zip(&self.balls) {
             let slot = lock(slot);
             if let Some(e) = &slot.error {
@@ -148,6 +173,57 @@ impl ContactTasks {
         let land = lock(&self.land);
         faces.clone_from(&land.faces);
         Ok(land.land)
+    }
+
+    /// `W`'s forward differences at `state` and `motions` (`stiff`: each ball's stiff
+    /// components in the flat vector's `coordinates`), with the helper's help when there is
+    /// one, assembled into `w` ([`assemble`]).
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn jacobian(
+        &self,
+        p: &Params,
+        coordinates: BallCoordinates,
+        state: &State,
+        motions: &Motions,
+        stiff: &[[f64; 9]],
+        helper: Option<&Helper>,
+        w: &mut Jacobian,
+    ) {
+        {
+            let mut input = lock_write(&self.input);
+            input.set(Work::Jacobian, state, motions);
+            input.coordinates = coordinates;
+            input.stiff.clear();
+            input.stiff.extend_from_slice(stiff);
+            input.ring_moves = ring_moves(p, &state.inner_ring);
+            input.cage = Some(state.cage.clone());
+        }
+        self.dispatch(p, helper);
+        let balls = self.balls.iter().map(|slot| lock(slot).jacobian);
+        assemble(p, balls, &lock(&self.land).cage_block, w);
+    }
+
+    /// Runs every task of the input just written: on this thread alone, or posted, taken in
+    /// turn with the helper, and waited for.
+    fn dispatch(&self, p: &Params, helper: Option<&Helper>) {
+        let Some(helper) = helper else {
+            (0..self.count()).for_each(|i| self.run(p, i));
+            return;
+        };
+        let number = self.posted.load(Ordering::Relaxed).wrapping_add(1);
+        self.posted.store(number, Ordering::Relaxed);
+        self.completed.store(0, Ordering::Relaxed);
+        self.claim.store((number as u64) << 32, Ordering::SeqCst);
+        if self.parked.load(Ordering::SeqCst) {
+            helper.thread.unpark();
+        }
+        self.take(p, number);
+        while self.completed.load(Ordering::Acquire) < self.count() {
+            std::hint::spin_loop();
+        }
+        if let Some(payload) = lock(&self.panic).take() {
+            std::panic::resume_unwind(payload);
+        }
     }
 
     /// Takes the tasks of evaluation `number` until none is left.
@@ -176,26 +252,37 @@ impl ContactTasks {
         }
     }
 
-    /// Task `i`: ball `i`'s contacts, or (the last) the land's.
+    /// Task `i` of the input's work: ball `i`'s contacts or part of `W`, or (the last) the
+    /// land's contact or the cage's block.
     fn run(&self, p: &Params, i: u32) {
         let input = lock_read(&self.input);
         let motions = input.motions.as_ref().expect("posted with its motions");
-        match self.balls.get(i as usize) {
-            Some(slot) => {
+        let j = i as usize;
+        match (self.balls.get(j), input.work) {
+            (Some(slot), Work::Contacts) => {
                 let mut slot = lock(slot);
                 let BallSlot {
                     contacts,
                     memory,
                     error,
+                    ..
                 } = &mut *slot;
-                let j = i as usize;
                 *error =
                     ball_contacts(p, input.time, j, &input.balls[j], motions, memory, contacts)
                         .err();
             }
-            None => {
+            (Some(slot), Work::Jacobian) => ball_jacobian(
+                p,
+                input.coordinates,
+                &input.stiff[j],
+                &input.balls[j],
+                motions,
+                &input.ring_moves,
+                &mut lock(slot).jacobian,
+            ),
+            (None, Work::Contacts) => {
                 let mut slot = lock(&self.land);
-                let LandSlot { land, faces } = &mut *slot;
+                let LandSlot { land, faces, .. } = &mut *slot;
                 faces.clear();
                 *land = land_contact(
                     p,
@@ -203,6 +290,10 @@ impl ContactTasks {
                     &motions.guide_race,
                     |i, pressure, speed| faces.push((i as u32, pressure, speed)),
                 );
+            }
+            (None, Work::Jacobian) => {
+                let cage = input.cage.as_ref().expect("posted with the cage");
+                cage_land_jacobian(p, cage, motions, &mut lock(&self.land).cage_block);
             }
         }
     }

@@ -570,9 +570,10 @@ impl super::integrator::OdeSystem for Equations<'_> {
         }
     }
 
-    /// The race contacts' part of `df/dy` by forward differences ([`ball_race_jacobian`],
-    /// [`ring_columns`]) and the land contact's part of the cage's rows
-    /// ([`cage_land_jacobian`]); the pocket contacts, far softer, stay explicit.
+    /// The race contacts' part of `df/dy` by forward differences, ball by ball
+    /// ([`ball_jacobian`]), and the land contact's part of the cage's rows
+    /// ([`cage_land_jacobian`]): the tasks of [`super::contact_tasks`] again, shared with the
+    /// helper when there is one. The pocket contacts, far softer, stay explicit.
     fn jacobian(&mut self, t: f64, y: &[f64], w: &mut Jacobian) -> Result<(), RhsError> {
         let p = self.params;
         self.scratch.unpack_in(self.coordinates, t, y);
@@ -584,21 +585,15 @@ impl super::integrator::OdeSystem for Equations<'_> {
                 std::array::from_fn(|c| chunk[BALL_STIFF_COMPONENTS[c]])
             })
             .collect();
-        let base: Vec<(ContactOutput, ContactOutput)> = stiff
-            .iter()
-            .enumerate()
-            .map(|(j, g)| ball_race_jacobian(p, self.coordinates, g, &motions, j, w))
-            .collect();
-        ring_columns(
+        self.tasks.jacobian(
             p,
             self.coordinates,
             &self.scratch,
-            &stiff,
-            &base,
             &motions,
+            &stiff,
+            self.helper.as_ref(),
             w,
         );
-        cage_land_jacobian(p, &self.scratch.cage, &motions, w.block(p.ball_count));
         Ok(())
     }
 }
@@ -697,19 +692,73 @@ fn ring_rates(p: &Params, c: &ContactOutput, ball: &Vector3<f64>, ring: &RaceMot
     rates
 }
 
-/// Ball `j`'s block `B_j` (9 x 9, over its stiff components `g`) and the ring's rows over
-/// its columns `D_j`: the rates of `g` under the race contacts ([`stiff_rates`], the
-/// kinematic rows and the polar terms included) and the inner contact's reaction on the
-/// ring, by forward differences in each of the nine components. Returns the ball's
-/// undisturbed inner and outer contacts (the ring's columns difference against them).
-fn ball_race_jacobian(
+/// One ball's part of `W` (the race contacts' forward differences), a task of
+/// [`super::contact_tasks`]: its block `B_j` (its rows and columns, [`BALL_STIFF_COMPONENTS`]),
+/// `D_j` (the ring's rows over its columns), `C_j` (its rows over the ring's columns) and its
+/// terms of the ring's own `R` (summed over the balls in their order by [`assemble`]).
+#[derive(Debug, Clone, Copy)]
+pub(super) struct BallJacobian {
+    block: [f64; 81],
+    /// Row-major, `ring_border_len` rows of 9.
+    border_block: [f64; 90],
+    /// Row-major, 9 rows of `ring_border_len`.
+    block_border: [f64; 90],
+    ring: [[f64; 10]; 10],
+}
+
+impl Default for BallJacobian {
+    fn default() -> Self {
+        Self {
+            block: [0.0; 81],
+            border_block: [0.0; 90],
+            block_border: [0.0; 90],
+            ring: [[0.0; 10]; 10],
+        }
+    }
+}
+
+/// The inner ring's motion moved by a forward-difference step in each of the border's
+/// components, with the step: position, velocity, then tilt and tilt rate when free.
+pub(super) fn ring_moves(p: &Params, ring: &InnerRing) -> Vec<(RaceMotion, f64)> {
+    (0..ring_border_len(p))
+        .map(|k| {
+            let mut ring = ring.clone();
+            let step = match k {
+                0..3 => {
+                    ring.position[k] += POSITION_STEP;
+                    POSITION_STEP
+                }
+                3..6 => {
+                    ring.velocity[k - 3] += VELOCITY_STEP;
+                    VELOCITY_STEP
+                }
+                6..8 => {
+                    ring.tilt[k - 6] += TILT_STEP;
+                    TILT_STEP
+                }
+                _ => {
+                    ring.tilt_rate[k - 8] += TILT_STEP;
+                    TILT_STEP
+                }
+            };
+            (p.inner_ring_motion(&ring), step)
+        })
+        .collect()
+}
+
+/// Ball `j`'s part of `W` ([`BallJacobian`]): `g` its stiff components, `ring_moves` the
+/// ring's moved motions ([`ring_moves`]). Its block and `D_j` by forward differences of its
+/// race contacts in its own components; `C_j` and its `R` terms by those of its inner contact
+/// in the ring's.
+pub(super) fn ball_jacobian(
     p: &Params,
     coordinates: BallCoordinates,
     g: &[f64; 9],
+    ball: &Ball,
     motions: &Motions,
-    j: usize,
-    w: &mut Jacobian,
-) -> (ContactOutput, ContactOutput) {
+    ring_moves: &[(RaceMotion, f64)],
+    out: &mut BallJacobian,
+) {
     let m = BALL_STIFF_COMPONENTS.len();
     let rb = ring_border_len(p);
     let (inner, outer) = (&motions.inner, &motions.outer);
@@ -724,86 +773,67 @@ fn ball_race_jacobian(
             (ci, co),
         )
     };
-    let (rates0, ring0, contacts0) = rates_and_ring(g);
+    let (rates0, ring0, (ci0, co)) = rates_and_ring(g);
     let steps = stiff_steps(p, coordinates, g);
     let mut ring_rows = [[0.0; 9]; 10];
-    let block = w.block(j);
     for c in 0..m {
         let mut moved = *g;
         moved[c] += steps[c];
         let (rates, ring, _) = rates_and_ring(&moved);
         for r in 0..m {
-            block[r * m + c] = (rates[r] - rates0[r]) / steps[c];
+            out.block[r * m + c] = (rates[r] - rates0[r]) / steps[c];
         }
         for (row, (a, b)) in ring_rows.iter_mut().zip(ring.iter().zip(ring0)) {
             row[c] = (a - b) / steps[c];
         }
     }
-    let d = w.border_block(j);
     for (row, values) in ring_rows.iter().take(rb).enumerate() {
-        d[row * m..(row + 1) * m].copy_from_slice(values);
+        out.border_block[row * m..(row + 1) * m].copy_from_slice(values);
     }
-    contacts0
+    // The ring's columns, against the ball's undisturbed contacts.
+    let motion = ball_motion(ball);
+    let rates = |c: &ContactOutput| {
+        let force = c.force_on_ball + co.force_on_ball;
+        let moment = c.moment_on_ball + co.moment_on_ball;
+        stiff_rates(p, coordinates, g, &force, &moment)
+    };
+    let (before, ring_before) = (rates(&ci0), ring_rates(p, &ci0, &motion.position, inner));
+    for (k, (moved, step)) in ring_moves.iter().enumerate() {
+        let ci =
+            ball_race::contact(&motion, moved, &p.inner_groove, &p.contact).unwrap_or_default();
+        let now = rates(&ci);
+        for r in 0..m {
+            out.block_border[r * rb + k] = (now[r] - before[r]) / step;
+        }
+        let ring_now = ring_rates(p, &ci, &motion.position, moved);
+        for (row, (a, b)) in out.ring.iter_mut().zip(ring_now.iter().zip(ring_before)) {
+            row[k] = (a - b) / step;
+        }
+    }
 }
 
-/// The ring's columns: every ball's rows over them `C_j` and the ring's own `R`, by forward
-/// differences of the inner contacts (against each ball's undisturbed contacts `base`) in
-/// each of the ring's border components, plus the exact
+/// `W` from the balls' parts and the cage's block (in the order of the balls): each ball's
+/// `B_j`, `D_j`, `C_j`; the ring's `R`, its balls' terms summed in ball order plus the exact
 /// `d(position)/dt = velocity`, `d(tilt)/dt = tilt rate` and the gyroscopic terms
-/// `-/+ I_p Omega / I_d` of the tilt rates.
-fn ring_columns(
+/// `-/+ I_p Omega / I_d` of the tilt rates; the cage's block last.
+pub(super) fn assemble(
     p: &Params,
-    coordinates: BallCoordinates,
-    state: &State,
-    stiff: &[[f64; 9]],
-    base: &[(ContactOutput, ContactOutput)],
-    motions: &Motions,
+    balls: impl Iterator<Item = BallJacobian>,
+    cage_block: &[f64; 81],
     w: &mut Jacobian,
 ) {
     let rb = ring_border_len(p);
     let m = BALL_STIFF_COMPONENTS.len();
     let mut r_matrix = [[0.0; 10]; 10];
-    for k in 0..rb {
-        let mut ring = state.inner_ring.clone();
-        let step = match k {
-            0..3 => {
-                ring.position[k] += POSITION_STEP;
-                POSITION_STEP
-            }
-            3..6 => {
-                ring.velocity[k - 3] += VELOCITY_STEP;
-                VELOCITY_STEP
-            }
-            6..8 => {
-                ring.tilt[k - 6] += TILT_STEP;
-                TILT_STEP
-            }
-            _ => {
-                ring.tilt_rate[k - 8] += TILT_STEP;
-                TILT_STEP
-            }
-        };
-        let inner = p.inner_ring_motion(&ring);
-        for (j, ((ball, (ci0, co)), g)) in state.balls.iter().zip(base).zip(stiff).enumerate() {
-            let motion = ball_motion(ball);
-            let ci = ball_race::contact(&motion, &inner, &p.inner_groove, &p.contact)
-                .unwrap_or_default();
-            let rates = |c: &ContactOutput| {
-                let force = c.force_on_ball + co.force_on_ball;
-                let moment = c.moment_on_ball + co.moment_on_ball;
-                stiff_rates(p, coordinates, g, &force, &moment)
-            };
-            let (now, before) = (rates(&ci), rates(ci0));
-            let c = w.block_border(j);
-            for r in 0..m {
-                c[r * rb + k] = (now[r] - before[r]) / step;
-            }
-            let (now, before) = (
-                ring_rates(p, &ci, &motion.position, &inner),
-                ring_rates(p, ci0, &motion.position, &motions.inner),
-            );
-            for (row, (a, b)) in r_matrix.iter_mut().zip(now.iter().zip(before)) {
-                row[k] += (a - b) / step;
+    for (j, ball) in balls.enumerate() {
+        w.block(j).copy_from_slice(&ball.block);
+        w.border_block(j)
+            .copy_from_slice(&ball.border_block[..rb * m]);
+        w.block_border(j)
+            .copy_from_slice(&ball.block_border[..m * rb]);
+        for (row, terms) in r_matrix.iter_mut().zip(&ball.ring) {
+            for (r, t) in row.iter_mut().zip(terms).take(rb) {
+                *r += t;
             }
         }
     }
@@ -821,13 +851,14 @@ fn ring_columns(
     for (row, values) in r_matrix.iter().take(rb).enumerate() {
         r_out[row * rb..(row + 1) * rb].copy_from_slice(&values[..rb]);
     }
+    w.block(p.ball_count).copy_from_slice(cage_block);
 }
 
 /// The cage's block `B` (9 x 9, over its centre, velocity and angular velocity, the chunk's
 /// [`BALL_STIFF_COMPONENTS`]): the rates of those components under the land contact alone,
 /// by forward differences ([`cage_rates`]; the exact `d(centre)/dt = velocity` rows come out
 /// of the differences). Its orientation, in no block, is held.
-fn cage_land_jacobian(p: &Params, cage: &Cage, motions: &Motions, block: &mut [f64]) {
+pub(super) fn cage_land_jacobian(p: &Params, cage: &Cage, motions: &Motions, block: &mut [f64]) {
     let m = BALL_STIFF_COMPONENTS.len();
     let rates = |g: &[f64; 9]| {
         let pose = Pose {
