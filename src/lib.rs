@@ -39,7 +39,7 @@
 //! | geometry | [`geometry`] | cage meshes: generation, OBJ, validation, growth to speed (`at_speed`), the pocket query (`queries/`, the only code that names parry3d), the land's face search (`land_faces`), azimuth sectors |
 //! | interfaces | [`interfaces`] | one module per contact interface (`ball_race`, `ball_pocket`, `cage_land`): contact geometry -> law -> forces, moments, power, wear severity; the shared kinematics (`motion`) |
 //! | start | [`quasi_static`] | Jones-Harris equilibrium of balls and inner ring, the fast loop's starting state |
-//! | fast loop | [`dynamics`] | the state (`state`, with the balls' Cartesian or cylindrical coordinates), the right-hand side stage by stage and its Jacobian blocks (`equations`), the integrators (`integrator/`: the explicit pairs, the linearly implicit fast path in `integrator/rosenbrock.rs`), the run loop, and what it hands its observers (`observe`) |
+//! | fast loop | [`dynamics`] | the state (`state`, with the balls' Cartesian or cylindrical coordinates), the right-hand side stage by stage and its Jacobian blocks (`equations`), its contacts as tasks shared with a helper thread (`contact_tasks`), the integrators (`integrator/`: the explicit pairs, the linearly implicit fast path in `integrator/rosenbrock.rs`), the run loop, and what it hands its observers (`observe`) |
 //! | observers | [`wear`], [`stability`] | time-averaged wear rates and their convergence (`wear::rates`), wear maps on the meshes (`wear::map`); the cage's stability metrics, regime and verdict (`stability::regime`), and its force balance in the whirl's frame with the pocket forces' and orbital speeds' patterns round the load (`stability::force_balance`) |
 //! | a run | [`observed`] | a fast-loop run with every standard observer (`run_observed`), the summary statistics, the typed `summary.json` of `dynamics`, the fast path's accuracy guard against the resolved model (`accuracy_guard`) |
 //! | slow loop | [`cosim`] | wear epochs over the duty cycle (segments in order, or each evaluated every epoch and their wear averaged over the cycle: `cosim/runs.rs` runs an epoch's fast loops, side by side on rayon's threads), material removal, clearances, life and each criterion's crossing (`cosim/life.rs`), instability onset, checkpoints |
@@ -51,8 +51,11 @@
 //! [`dynamics::Equations`]'s `derivative` (in `dynamics/equations.rs`) lists the stages:
 //! kinematics -> ball/race contacts -> pocket contacts -> land contact -> wear rates ->
 //! accelerations of balls, ring and cage, each a function that says what it reads and
-//! writes. The integrator ([`dynamics::integrator`]) calls it; [`dynamics::run`] steps to each
-//! sample time and hands the sample to the sinks. An epoch of the slow loop
+//! writes; the contact stages are tasks, one a ball and the land's (`dynamics/contact_tasks.rs`),
+//! which a loop that runs alone shares with a helper thread (so are the Jacobian's forward
+//! differences). The integrator ([`dynamics::integrator`]) calls it; [`dynamics::run`] steps to
+//! each sample time and hands the sample to the sinks, which read the contacts of the
+//! derivative the next step starts from. An epoch of the slow loop
 //! ([`cosim::run`]) reads as: fast loops (one, or one a segment of the cycle) -> clearances ->
 //! slow step on their duration-weighted rates -> removal -> record -> verdicts (onset, life) ->
 //! files. Fast loops run side by side record into detached sinks that the output's observer
