@@ -1,5 +1,5 @@
-//! Every contact of one evaluation of the right-hand side as tasks: each ball's race and
-//! pocket contacts (task `j` for ball `j`) and the land's (the last task); and likewise the
+//! Every contact of one evaluation of the right-hand side as tasks: the land's (task 0) and
+//! each ball's race and pocket contacts (task `j + 1` for ball `j`); and likewise the
 //! forward differences of the linearly implicit method's `W` (each ball's part, the cage's
 //! block). They are independent of each other, so the thread evaluating the equations and, for a fast loop that
 //! runs alone, one helper thread ([`ContactTasks::serve`], [`Helper`]) take them in turn; each
@@ -252,12 +252,14 @@ impl ContactTasks {
         }
     }
 
-    /// Task `i` of the input's work: ball `i`'s contacts or part of `W`, or (the last) the
-    /// land's contact or the cage's block.
+    /// Task `i` of the input's work: first (0) the land's contact or the cage's block, the
+    /// longest (the land's faces; nine land contacts for the block), so that the thread that
+    /// takes it is not the one the other waits for at the end; then ball `i - 1`'s contacts or
+    /// part of `W`.
     fn run(&self, p: &Params, i: u32) {
         let input = lock_read(&self.input);
         let motions = input.motions.as_ref().expect("posted with its motions");
-        let j = i as usize;
+        let j = (i as usize).wrapping_sub(1);
         match (self.balls.get(j), input.work) {
             (Some(slot), Work::Contacts) => {
                 let mut slot = lock(slot);
