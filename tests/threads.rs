@@ -8,7 +8,8 @@ mod common;
 use cagewear::dynamics::observe::{Fanout, MemorySink};
 
 /// Worn pockets and bore (the pocket queries' longest tasks, contacts in every epoch of a
-/// run's life), both paths, 12 revolutions (2 of transient). Tolerance: none, bit for bit.
+/// run's life), both paths and RKF45, 12 revolutions (2 of transient). Tolerance: none, bit
+/// for bit.
 #[test]
 fn two_threads_give_the_same_bits_as_one() {
     let pocket = common::repo("meshes/reference/worn-pocket.obj");
@@ -17,7 +18,7 @@ fn two_threads_give_the_same_bits_as_one() {
         format!("cage.pocket.mesh={:?}", pocket.display().to_string()),
         format!("cage.land_mesh={:?}", bore.display().to_string()),
     );
-    for method in ["ros34pw2", "dopri5"] {
+    for method in ["ros34pw2", "dopri5", "rkf45"] {
         let method = format!("integrator.method={method}");
         let overrides = [
             pocket.as_str(),

@@ -12,8 +12,13 @@
 //! guest) waking one costs about as much as the work it would take: measured, the fast loop
 //! with its contacts under `rayon::join` spent 13 % of its time in the kernel's wake-up path
 //! and its second thread did a seventh of the contacts. The helper instead spins between
-//! evaluations ([`SPINS`], then yields for [`YIELDS`] rounds, then parks until the next is
-//! posted), so a posted evaluation is taken up within a fraction of a microsecond.
+//! evaluations ([`SPINS`] rounds, about 56 us here, then [`YIELDS`] rounds of yielding the
+//! processor, then parked until the next is posted), so a posted evaluation is taken up
+//! within a spin round while the loop runs. On a machine whose cores are busy with other work
+//! the helper yields to it, and the evaluating thread, waiting for a helper's task, yields too
+//! after [`SPINS`] rounds (a helper preempted mid-task would otherwise cost it a time slice
+//! of spinning); there the helper gains little, and `dynamics::set_threads(1)` keeps the loop
+//! on its one thread.
 //!
 //! **The protocol.** One atomic word holds the evaluation's number (high 32 bits) and the
 //! next task to take (low 32); a thread takes a task by incrementing it (compare-and-swap, so a
@@ -33,10 +38,11 @@ use crate::interfaces::motion::RaceMotion;
 use std::sync::atomic::{AtomicBool, AtomicU32, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex, RwLock};
 
-/// Rounds a waiting helper spins (about 10 ns each) before it yields.
+/// Rounds a waiting thread spins (`spin_loop` and two atomic loads: 28 ns a round measured
+/// here, 56 us in all) before it yields.
 const SPINS: u32 = 2_000;
-/// Rounds it then yields the processor (a microsecond or less each when nothing else runs)
-/// before it parks.
+/// Rounds the idle helper then yields the processor (1.2 us a round measured here with other
+/// threads runnable, about 2.3 ms in all) before it parks.
 const YIELDS: u32 = 2_000;
 
 /// What the tasks compute: the contacts, or `W`'s parts.
@@ -218,8 +224,14 @@ impl ContactTasks {
             helper.thread.unpark();
         }
         self.take(p, number);
+        let mut waited = 0u32;
         while self.completed.load(Ordering::Acquire) < self.count() {
-            std::hint::spin_loop();
+            waited = waited.saturating_add(1);
+            if waited < SPINS {
+                std::hint::spin_loop();
+            } else {
+                std::thread::yield_now();
+            }
         }
         if let Some(payload) = lock(&self.panic).take() {
             std::panic::resume_unwind(payload);
@@ -369,7 +381,7 @@ impl Drop for Helper {
     }
 }
 
-/// A slot's lock; a slot poisoned by a panic (handed on by [`ContactTasks::evaluate`]) holds
+/// A slot's lock; a slot poisoned by a panic (handed on by [`ContactTasks::dispatch`]) holds
 /// plain data still readable.
 fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
     m.lock().unwrap_or_else(|e| e.into_inner())

@@ -27,7 +27,9 @@
 //!
 //! The derivative is written through [`super::state::Layout`] and the body/ring packers, never
 //! by raw offsets. The last evaluation's contact outputs stay in [`Equations::contacts`],
-//! [`Equations::land`] and [`Equations::land_faces`] for the sinks.
+//! [`Equations::land`] and [`Equations::land_faces`] for the sinks (after a failed evaluation,
+//! which ends the run, they hold the balls before the failing one and the evaluation before's
+//! land).
 
 use super::contact_tasks::{ContactTasks, Helper};
 use super::integrator::{Jacobian, JacobianStructure};

@@ -61,8 +61,8 @@ pub struct RunReport {
     pub transient_revolutions: f64,
     pub integrator: integrator::Stats,
     pub method: integrator::Method,
-    /// Samples recorded, each from the derivative the next step starts from (none costs an
-    /// evaluation of its own).
+    /// Samples recorded, each from the derivative the next step starts from (no evaluation of
+    /// its own but the run's last, at its end, counted in the integrator's right-hand sides).
     pub samples: u64,
 }
 
@@ -157,7 +157,8 @@ impl Setup {
 /// single segment, the `dynamics` command), the run is the process's only work and shares its
 /// contacts with a helper thread ([`contact_tasks`]); called from a pool's thread (segments
 /// side by side, a sweep's cases, the guard's two paths) it has the cores busy already and
-/// runs on its one thread. The results are the same bits either way.
+/// runs on its one thread (so does a sweep run with `--jobs 1`: its pool's one thread runs the
+/// cases). The results are the same bits either way.
 pub fn run(
     model: &Model,
     setup: &Setup,

@@ -68,7 +68,7 @@ pub struct IntegratorSummary {
     /// Largest accepted step, s.
     pub max_step_s: f64,
     /// Samples recorded, count (each from the derivative the next step starts from: no
-    /// evaluation of its own).
+    /// evaluation of its own but the run's last, counted in `rhs_evaluations`).
     pub samples: u64,
 }
 
