@@ -154,11 +154,11 @@ impl Setup {
 /// sample recorded before it has reached the sink.
 ///
 /// With [`set_threads`] at 2 and called from outside any rayon pool (a `run` command's
-/// single segment, the `dynamics` command), the run is the process's only work and shares its
-/// contacts with a helper thread ([`contact_tasks`]); called from a pool's thread (segments
-/// side by side, a sweep's cases, the guard's two paths) it has the cores busy already and
-/// runs on its one thread (so does a sweep run with `--jobs 1`: its pool's one thread runs the
-/// cases). The results are the same bits either way.
+/// single segment, the `dynamics` command) or from a pool of one thread (a sweep's cases with
+/// `--jobs 1`, one after the other), the run is the process's only loop and shares its
+/// contacts with a helper thread ([`contact_tasks`]); called from a thread of a larger pool
+/// (segments side by side, a sweep's cases with more jobs, the guard's two paths) it has the
+/// cores busy already and runs on its one thread. The results are the same bits either way.
 pub fn run(
     model: &Model,
     setup: &Setup,
@@ -167,7 +167,7 @@ pub fn run(
     sink: &mut dyn Sink,
 ) -> Result<(RunReport, State), DynamicsError> {
     let alone = THREADS.load(std::sync::atomic::Ordering::Relaxed) >= 2
-        && rayon::current_thread_index().is_none();
+        && (rayon::current_thread_index().is_none() || rayon::current_num_threads() == 1);
     std::thread::scope(|scope| {
         let mut equations = Equations::in_coordinates(
             &setup.params,
