@@ -176,8 +176,9 @@ impl ContactTasks {
             }
             *out = slot.contacts;
         }
-        let land = lock(&self.land);
-        faces.clone_from(&land.faces);
+        // The slot's faces handed over whole (its task clears what it gets back).
+        let mut land = lock(&self.land);
+        std::mem::swap(faces, &mut land.faces);
         Ok(land.land)
     }
 

@@ -263,10 +263,11 @@ impl Params {
         }
     }
 
-    /// The cage's contacts at `state`, for the step observers: every pocket's contact (into
-    /// `pockets`) and the land's, with its touching faces `(face, pressure Pa, sliding m/s)`
-    /// (into `land_faces`, cleared first). `memory`, one per ball, is what the last call's
-    /// pocket queries learnt (the results do not depend on it, [`WallMemory`]).
+    /// The cage's contacts at `state`: every pocket's contact (into `pockets`) and the land's,
+    /// with its touching faces `(face, pressure Pa, sliding m/s)` (into `land_faces`, cleared
+    /// first), as the right-hand side's stages 3 and 4 find them ([`pocket_contact`],
+    /// [`land_contact`]). `memory`, one per ball, is what the last call's pocket queries
+    /// learnt (the results do not depend on it, [`WallMemory`]).
     pub fn cage_contacts(
         &self,
         state: &State,
@@ -276,29 +277,12 @@ impl Params {
     ) -> LandOutput {
         let cage = self.cage_pose(state);
         for (j, ball) in state.balls.iter().enumerate() {
-            let motion = BallMotion {
-                position: ball.position,
-                velocity: ball.velocity,
-                angular_velocity: ball.angular_velocity,
-            };
-            pockets[j] = ball_pocket::contact_remembering(
-                &motion,
-                &cage,
-                &self.pocket_frames[j],
-                &self.pocket_queries[j],
-                &mut memory[j],
-                &self.pocket,
-            );
+            pockets[j] = pocket_contact(self, j, ball, &cage, &mut memory[j]);
         }
         land_faces.clear();
-        cage_land::contact_by_face(
-            &cage,
-            &self.guide_race_pose(state),
-            &self.guide_faces,
-            &self.land,
-            &self.land_settings,
-            |i, p, v| land_faces.push((i as u32, p, v)),
-        )
+        land_contact(self, &cage, &self.guide_race_pose(state), |i, p, v| {
+            land_faces.push((i as u32, p, v))
+        })
     }
 
     /// The race the cage is guided on, as a [`Pose`].

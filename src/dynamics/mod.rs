@@ -168,16 +168,14 @@ pub fn run(
 ) -> Result<(RunReport, State), DynamicsError> {
     let alone = THREADS.load(std::sync::atomic::Ordering::Relaxed) >= 2
         && (rayon::current_thread_index().is_none() || rayon::current_num_threads() == 1);
+    let settings = integrator_settings(model, setup.params.ball_count);
     std::thread::scope(|scope| {
-        let mut equations = Equations::in_coordinates(
-            &setup.params,
-            start,
-            ball_coordinates(integrator_settings(model, setup.params.ball_count).method),
-        );
+        let coordinates = ball_coordinates(settings.method);
+        let mut equations = Equations::in_coordinates(&setup.params, start, coordinates);
         if alone && let Some(helper) = Helper::spawn(scope, equations.tasks(), &setup.params) {
             equations = equations.with_helper(helper);
         }
-        integrate(model, setup, start, length, sink, equations)
+        integrate(setup, start, length, sink, settings, equations)
     })
 }
 
@@ -193,20 +191,19 @@ pub fn set_threads(threads: usize) {
     THREADS.store(threads.clamp(1, 2), std::sync::atomic::Ordering::Relaxed);
 }
 
-/// [`run`] with `equations` (the helper's, if any).
+/// [`run`] with the integrator's `settings` and `equations` (the helper's, if any).
 fn integrate(
-    model: &Model,
     setup: &Setup,
     start: &State,
     length: &RunLength,
     sink: &mut dyn Sink,
+    settings: integrator::Settings,
     mut equations: Equations<'_>,
 ) -> Result<(RunReport, State), DynamicsError> {
     let params = &setup.params;
     let period = 2.0 * std::f64::consts::PI / params.operating.shaft_speed.abs();
     let t_end = start.time + length.revolutions * period;
     let dt_sample = period / length.samples_per_revolution.max(1) as f64;
-    let settings = integrator_settings(model, params.ball_count);
     let method = settings.method;
     let coordinates = ball_coordinates(method);
     let mut integrator = Integrator::new(settings, state::dimension(params.ball_count));
