@@ -99,7 +99,7 @@ fn energy_drift(rtol: f64, revolutions: f64) -> f64 {
     let setup = Setup::new(&model, &model.operating).unwrap();
     let params = &setup.params;
     let n = dynamics::state::dimension(params.ball_count);
-    let atol = dynamics::state::kinds(params.ball_count)
+    let atol: Vec<f64> = dynamics::state::kinds(params.ball_count)
         .iter()
         .map(|k| {
             rtol * match k {
@@ -113,7 +113,7 @@ fn energy_drift(rtol: f64, revolutions: f64) -> f64 {
         .collect();
     let settings = integrator::Settings {
         method: integrator::Method::Dopri5,
-        relative_tolerance: rtol,
+        relative_tolerance: vec![rtol; atol.len()],
         absolute_tolerance: atol,
         initial_step: 1e-8,
         min_step: 1e-14,

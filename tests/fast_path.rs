@@ -38,6 +38,55 @@ fn the_fast_path_keeps_the_resolved_answers() {
     assert!(f.steps * 2 < r.steps && f.rhs_evaluations * 3 < r.rhs_evaluations);
 }
 
+/// The fast path's error norm holds each ball's speeds of rotation (its orbital speed `psi'`
+/// and its angular velocity) to the scenario's tolerances and every other component to
+/// `integrator.fast_path_tolerance_factor` (10) times them; the resolved path holds every
+/// component to them. Exact: the tolerances are the keys' values times 1 or 10.
+#[test]
+fn the_fast_path_holds_the_balls_speeds_to_the_tolerances() {
+    use cagewear::dynamics::state::{self, Layout, body};
+    let i = cagewear::scenario::Integrator::default();
+    assert_eq!(i.fast_path_tolerance_factor, 10.0);
+    let fast = cagewear::dynamics::integrator_settings(&common::model(&[]), 12);
+    let resolved =
+        cagewear::dynamics::integrator_settings(&common::model(&["integrator.method=dopri5"]), 12);
+    let layout = Layout::new(12);
+    let ball = layout.ball(5).start;
+    let psi_rate = ball + body::VELOCITY.start + 2;
+    let spin = ball + body::ANGULAR_VELOCITY.start;
+    let axial_velocity = ball + body::VELOCITY.start;
+    let cage_velocity = layout.cage().start + body::VELOCITY.start + 1;
+    for (c, factor) in [
+        (psi_rate, 1.0),
+        (spin, 1.0),
+        (axial_velocity, 10.0),
+        (cage_velocity, 10.0),
+    ] {
+        assert_eq!(
+            fast.relative_tolerance[c],
+            factor * i.relative_tolerance,
+            "{c}"
+        );
+        assert_eq!(resolved.relative_tolerance[c], i.relative_tolerance, "{c}");
+    }
+    assert_eq!(
+        fast.absolute_tolerance[psi_rate],
+        i.absolute_tolerance_angular_velocity_rad_s
+    );
+    assert_eq!(
+        fast.absolute_tolerance[axial_velocity],
+        10.0 * i.absolute_tolerance_velocity_m_s
+    );
+    let held: Vec<usize> = state::ball_speed_components(12).collect();
+    assert_eq!(held.len(), 48);
+    let tight = fast
+        .relative_tolerance
+        .iter()
+        .filter(|&&r| r == i.relative_tolerance)
+        .count();
+    assert_eq!(tight, 48, "only the balls' speeds at the keys' tolerance");
+}
+
 /// `cagewear guard` on the reference: both paths side by side over 20 revolutions, exit 0 and
 /// `guard.json` saying it passes at the default tolerances; at tolerances a hundred times
 /// looser (both paths) the fast path's per-ball means move by far more than 1 % and the

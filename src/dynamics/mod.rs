@@ -342,19 +342,30 @@ pub fn integrator_settings(model: &Model, balls: usize) -> integrator::Settings 
         crate::scenario::IntegratorMethod::Dopri5 => integrator::Method::Dopri5,
         crate::scenario::IntegratorMethod::Ros34pw2 => integrator::Method::Ros34pw2,
     };
+    // The fast path holds the balls' speeds of rotation to the tolerances and the rest to
+    // `fast_path_tolerance_factor` times them (the key's documentation says why).
+    let looser = match method {
+        integrator::Method::Ros34pw2 => i.fast_path_tolerance_factor,
+        integrator::Method::Rkf45 | integrator::Method::Dopri5 => 1.0,
+    };
+    let mut factor = vec![looser; state::dimension(balls)];
+    for c in state::ball_speed_components(balls) {
+        factor[c] = 1.0;
+    }
     let absolute_tolerance = state::kinds_in(ball_coordinates(method), balls)
         .into_iter()
-        .map(|k| match k {
-            Kind::Position => i.absolute_tolerance_position_m,
-            Kind::Velocity => i.absolute_tolerance_velocity_m_s,
-            Kind::Angle => i.absolute_tolerance_angle_rad,
-            Kind::AngularVelocity => i.absolute_tolerance_angular_velocity_rad_s,
+        .zip(&factor)
+        .map(|(k, f)| match k {
+            Kind::Position => f * i.absolute_tolerance_position_m,
+            Kind::Velocity => f * i.absolute_tolerance_velocity_m_s,
+            Kind::Angle => f * i.absolute_tolerance_angle_rad,
+            Kind::AngularVelocity => f * i.absolute_tolerance_angular_velocity_rad_s,
             Kind::WornVolume => f64::INFINITY,
         })
         .collect();
     integrator::Settings {
         method,
-        relative_tolerance: i.relative_tolerance,
+        relative_tolerance: factor.iter().map(|f| f * i.relative_tolerance).collect(),
         absolute_tolerance,
         initial_step: (1e-3 * i.max_step_s).max(i.min_step_s),
         min_step: i.min_step_s,

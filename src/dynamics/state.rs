@@ -242,6 +242,19 @@ pub fn cylindrical_acceleration(p: [f64; 3], v: [f64; 3], a: &Vector3<f64>) -> [
     ]
 }
 
+/// The components of the flat vector, balls in cylindrical coordinates, that are the balls'
+/// speeds of rotation: each ball's orbital speed `psi'` and its angular velocity (3). Their
+/// small differences are the slip speeds at the races, which the fast path's error norm must
+/// hold them to ([`crate::dynamics::integrator_settings`]).
+pub fn ball_speed_components(balls: usize) -> impl Iterator<Item = usize> {
+    let layout = Layout::new(balls);
+    (0..balls).flat_map(move |j| {
+        let start = layout.ball(j).start;
+        std::iter::once(start + body::VELOCITY.start + 2)
+            .chain(body::ANGULAR_VELOCITY.map(move |k| start + k))
+    })
+}
+
 /// What kind of quantity a component of the flat vector is (for its absolute tolerance).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Kind {

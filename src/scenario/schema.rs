@@ -449,10 +449,14 @@ pub enum IntegratorMethod {
 /// (60 revolutions) by more than 1 % (`cargo bench --bench fast_loop` when DOPRI5 was the
 /// default, measured: 0.53 %, an outer-race slip speed; the power loss 0.02 %); the
 /// pocket-load means move more, 13 %: they are the statistics of the cage's chaotic impacts.
-/// The fast path (the default method, which the bench's first part now measures) runs at the
-/// same tolerances: tenfold tighter moves its per-ball means by 0.175 % and its power loss by
-/// 0.0025 % (200 revolutions); looser ones for it alone fail its accuracy guard (README,
-/// "Speed of the fast loop").
+/// The fast path (the default method) holds each ball's speeds of rotation (its spin and its
+/// orbital speed) to the same tolerances and every other component to
+/// `fast_path_tolerance_factor` times them: the slip speeds at the races (traction, power, race
+/// wear) are differences of about 1e-4 of the balls' surface speeds, so those speeds need the
+/// tolerance, while the rest (the balls' impacts in their pockets, their approach, the cage, the
+/// ring) keeps the resolved answers ten times looser (its accuracy guard; README, "Speed of the
+/// fast loop"). All five tenfold looser, the speeds too, fail the guard (an outer-race slip
+/// speed 1.7 % off).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Integrator {
@@ -464,6 +468,11 @@ pub struct Integrator {
     pub absolute_tolerance_angular_velocity_rad_s: f64,
     pub min_step_s: f64,
     pub max_step_s: f64,
+    /// `ros34pw2` only: the tolerances (relative and absolute) of every component but the
+    /// balls' speeds of rotation are this many times the values above; 1 holds every
+    /// component to them alike (the fast path before). At 10 the balls' speeds alone set the
+    /// step (30 takes 1.5 % fewer steps).
+    pub fast_path_tolerance_factor: f64,
 }
 
 impl Default for Integrator {
@@ -477,6 +486,7 @@ impl Default for Integrator {
             absolute_tolerance_angular_velocity_rad_s: 1e-1,
             min_step_s: 1e-14,
             max_step_s: 1e-5,
+            fast_path_tolerance_factor: 10.0,
         }
     }
 }

@@ -634,6 +634,12 @@ fn check_numerics(c: &mut Checker<'_>, s: &Scenario) {
         "integrator.absolute_tolerance_angular_velocity_rad_s",
         i.absolute_tolerance_angular_velocity_rad_s,
     );
+    c.closed_range(
+        "integrator.fast_path_tolerance_factor",
+        i.fast_path_tolerance_factor,
+        1.0,
+        1000.0,
+    );
     if c.positive("integrator.min_step_s", i.min_step_s)
         && c.positive("integrator.max_step_s", i.max_step_s)
     {

@@ -40,7 +40,7 @@
 //! # Error norm and acceptance
 //!
 //! Hairer's scaled RMS norm (HNW I, §II.4, "Automatic step size control"):
-//! `err = sqrt( (1/n) Σ_i (e_i / sc_i)^2 )`, `sc_i = atol_i + rtol · max(|y_i|, |y_new_i|)`,
+//! `err = sqrt( (1/n) Σ_i (e_i / sc_i)^2 )`, `sc_i = atol_i + rtol_i · max(|y_i|, |y_new_i|)`,
 //! where `e_i = h Σ_j (b_j - b̂_j) k_j,i` is the embedded error estimate (in the unit of
 //! component `i`). A trial step is accepted when `err ≤ 1`.
 //!
@@ -78,8 +78,8 @@
 //! the onset falls (median ≈ 10, up to ~1e4 for both tables). Within a contact and in free
 //! flight the estimate is pessimistic, as it should be. The test `hertz_impacts_conserve_energy`
 //! quantifies this; locating the onsets (event detection) would be the cure. Note also that
-//! `sc_i ≥ rtol |y_i|`: a position measured from the bearing centre gets a tolerance of
-//! `rtol × radius`, which can be coarse against a micrometre contact approach whatever its
+//! `sc_i ≥ rtol_i |y_i|`: a position measured from the bearing centre gets a tolerance of
+//! `rtol_i × radius`, which can be coarse against a micrometre contact approach whatever its
 //! `atol_i`.
 //!
 //! Units: `t` and step sizes in seconds (the fast loop's time); `y` and the tolerances in
@@ -158,8 +158,9 @@ pub struct Stats {
 pub struct Settings {
     /// The Runge-Kutta pair.
     pub method: Method,
-    /// Relative tolerance `rtol` (dimensionless), common to all components.
-    pub relative_tolerance: f64,
+    /// Relative tolerance `rtol_i` (dimensionless) of every component; length = the system's
+    /// dimension.
+    pub relative_tolerance: Vec<f64>,
     /// Absolute tolerance `atol_i` of every component, in the unit of that component; length
     /// = the system's dimension. `f64::INFINITY` integrates a component without controlling
     /// its error (it then does not count in the error norm's mean).
@@ -725,7 +726,7 @@ impl Integrator {
     /// (module documentation), or the first non-finite component.
     fn error_norm(&self, y: &[f64], h: f64) -> Trial {
         let n = self.dimension;
-        let rtol = self.settings.relative_tolerance;
+        let rtol = &self.settings.relative_tolerance;
         let atol = &self.settings.absolute_tolerance;
         let mut sum = 0.0;
         let mut worst = 0;
@@ -742,7 +743,7 @@ impl Integrator {
                 continue;
             }
             controlled += 1;
-            let sc = atol[i] + rtol * y[i].abs().max(yn.abs());
+            let sc = atol[i] + rtol[i] * y[i].abs().max(yn.abs());
             let ratio = (h * self.err_acc[i]).abs() / sc;
             if ratio > worst_ratio {
                 worst_ratio = ratio;
@@ -755,7 +756,7 @@ impl Integrator {
             // Overflow of the estimate (finite stages, enormous step): a non-finite error.
             let component = (0..n)
                 .find(|&i| {
-                    let sc = atol[i] + rtol * y[i].abs().max(self.y_new[i].abs());
+                    let sc = atol[i] + rtol[i] * y[i].abs().max(self.y_new[i].abs());
                     let r = (h * self.err_acc[i]).abs() / sc;
                     !(r * r).is_finite()
                 })
@@ -885,7 +886,7 @@ mod tests {
     fn settings(method: Method, rtol: f64, atol: &[f64]) -> Settings {
         Settings {
             method,
-            relative_tolerance: rtol,
+            relative_tolerance: vec![rtol; atol.len()],
             absolute_tolerance: atol.to_vec(),
             initial_step: 1e-3,
             min_step: 1e-12,
@@ -1298,7 +1299,7 @@ mod tests {
                 let mut integ = Integrator::new(
                     Settings {
                         method,
-                        relative_tolerance: tol,
+                        relative_tolerance: vec![tol; atol.len()],
                         absolute_tolerance: atol.to_vec(),
                         initial_step: 1e-6,
                         min_step: 1e-14,
@@ -1716,7 +1717,7 @@ mod tests {
             let mut integ = Integrator::new(
                 Settings {
                     method,
-                    relative_tolerance: 1e-6,
+                    relative_tolerance: vec![1e-6; n],
                     absolute_tolerance: vec![1e-6; n],
                     initial_step: 1e-3,
                     min_step: 1e-3,

@@ -567,7 +567,7 @@ mod convergence {
     fn settings() -> Settings {
         Settings {
             method: Method::Ros34pw2,
-            relative_tolerance: 1e-6,
+            relative_tolerance: vec![1e-6; 2],
             absolute_tolerance: vec![1e-6; 2],
             initial_step: 1e-3,
             min_step: 1e-12,
@@ -651,6 +651,7 @@ mod convergence {
         }
         let mut integ = Integrator::new(
             Settings {
+                relative_tolerance: vec![1e-6],
                 absolute_tolerance: vec![1e-6],
                 ..settings()
             },
