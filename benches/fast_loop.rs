@@ -10,8 +10,10 @@
 //! then the resolved path (DOPRI5) and the fast path (ROS34PW2) side by side, new, with every
 //! pocket worn, and with the bore worn too (`meshes/reference/worn-bore.obj`, the end of a
 //! reference run's life), each with the pocket contact's normal by the nearest point, by the
-//! overlap and by the soft-min (the default), and the fast path's accuracy guard against the
-//! resolved one (`-- 200` for the 200-revolution guard).
+//! overlap and by the soft-min (the default), the fast path with every component held to the
+//! tolerances (`integrator.fast_path_tolerance_factor = 1`, as before its tolerance split), and
+//! the fast path's accuracy guard against the resolved one (`-- 200` for the issue's
+//! 200-revolution guard).
 
 mod common;
 
@@ -182,7 +184,9 @@ fn main() {
 /// The resolved path (DOPRI5, Cartesian balls) and the fast path (ROS34PW2, cylindrical
 /// balls), pockets as made, every pocket worn, and the bore worn as well, each with the pocket
 /// contact's normal by the nearest point, by the overlap and by the soft-min (the default);
-/// one thread each in turn; then the default path on two threads.
+/// one thread each in turn; then the fast path with every component held to the tolerances
+/// (`fast_path_tolerance_factor = 1`, the fast path before its tolerance split); then the
+/// default path on two threads.
 fn side_by_side(revolutions: f64, worn_pockets: &[String], worn_cage: &[String]) {
     println!("side by side, {revolutions} revolutions, one thread (summary statistics only):");
     println!(
@@ -208,6 +212,22 @@ fn side_by_side(revolutions: f64, worn_pockets: &[String], worn_cage: &[String])
                 );
             }
         }
+    }
+    println!(
+        "the fast path before its tolerance split (integrator.fast_path_tolerance_factor = 1: every component held to the tolerances):"
+    );
+    for (pockets, extra) in [
+        ("new", &[][..]),
+        ("worn", worn_pockets),
+        ("+bore", worn_cage),
+    ] {
+        let mut overrides = vec!["integrator.fast_path_tolerance_factor=1".to_string()];
+        overrides.extend(extra.iter().cloned());
+        side_by_side_row(
+            &overrides,
+            revolutions,
+            &format!("{:10} {pockets:8} {:14}", "fast, 1", "soft_nearest"),
+        );
     }
     println!(
         "the default path on two threads (a loop that runs alone: its contacts shared with a helper):"

@@ -374,6 +374,10 @@ enum Trial {
     Done { err: f64, worst: usize },
     /// A stage derivative or the new state has a non-finite `component`.
     NonFinite { component: usize },
+    /// The system could not evaluate a stage at its trial state (say, a step too long for
+    /// a ball drove it out of its groove); the step is rejected and halved as for a
+    /// non-finite stage, and at the minimum step the system's error ends the run.
+    Unevaluable,
 }
 
 /// Adaptive embedded Runge-Kutta integrator (see the module documentation).
@@ -505,10 +509,15 @@ impl Integrator {
                     worst_component: 0,
                 });
             }
-            match self
-                .trial(system, t0, y, h_try, t_new)
-                .map_err(IntegratorError::System)?
-            {
+            let outcome = match self.trial(system, t0, y, h_try, t_new) {
+                Ok(outcome) => outcome,
+                Err(e) if h_try <= min_step => {
+                    self.h = h_try.max(min_step);
+                    return Err(IntegratorError::System(e));
+                }
+                Err(_) => Trial::Unevaluable,
+            };
+            match outcome {
                 Trial::Done { err, worst: _ } if err <= 1.0 => {
                     y.copy_from_slice(&self.y_new);
                     *t = t_new;
@@ -567,6 +576,10 @@ impl Integrator {
                         self.h = h_try.max(min_step);
                         return Err(IntegratorError::NonFinite { t: t0, component });
                     }
+                    h = (0.5 * h_try).max(min_step);
+                }
+                Trial::Unevaluable => {
+                    self.stats.rejected_steps += 1;
                     h = (0.5 * h_try).max(min_step);
                 }
             }
@@ -789,6 +802,7 @@ impl Integrator {
             Trial::NonFinite { component } => {
                 return Err(IntegratorError::NonFinite { t: *t, component });
             }
+            Trial::Unevaluable => unreachable!("a system error is returned above"),
         }
         y.copy_from_slice(&self.y_new);
         *t = t_new;
@@ -917,6 +931,63 @@ mod tests {
     }
 
     const METHODS: [Method; 2] = [Method::Rkf45, Method::Dopri5];
+
+    /// y' = -lambda y, which the system refuses to evaluate below zero (as the bearing refuses
+    /// a ball out of its groove): an explicit step with `h lambda` beyond its stability limit
+    /// drives a stage negative.
+    struct Refusing {
+        lambda: f64,
+    }
+    impl OdeSystem for Refusing {
+        type Error = String;
+        fn dimension(&self) -> usize {
+            1
+        }
+        fn derivative(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), String> {
+            if y[0] < 0.0 {
+                return Err(format!("y = {} below zero", y[0]));
+            }
+            dy[0] = -self.lambda * y[0];
+            Ok(())
+        }
+    }
+
+    /// A stage the system cannot evaluate rejects the step, which is halved, as a non-finite
+    /// one is: from a first step of 1 ms on `lambda = 1e4` (`h lambda = 10`, the second stage
+    /// negative) every method reaches `exp(-10)` at 1 ms within 1e-5 relative (rtol 1e-7),
+    /// after rejections. Refused at the minimum step (here the first, 1 ms), the system's
+    /// error ends the run.
+    #[test]
+    fn a_stage_the_system_cannot_evaluate_rejects_the_step() {
+        for method in [Method::Rkf45, Method::Dopri5, Method::Ros34pw2] {
+            let mut integ = Integrator::new(settings(method, 1e-7, &[1e-12]), 1);
+            let mut sys = Refusing { lambda: 1e4 };
+            let (mut t, mut y) = (0.0, [1.0]);
+            run(&mut integ, &mut sys, &mut t, &mut y, 1e-3, 100_000).unwrap();
+            let exact = (-10.0f64).exp();
+            assert!(
+                ((y[0] - exact) / exact).abs() < 1e-5,
+                "{method:?}: {} against {exact}",
+                y[0]
+            );
+            assert!(integ.stats().rejected_steps >= 1, "{method:?}");
+            // Refused at every step down to the minimum: the system's error.
+            let mut integ = Integrator::new(
+                Settings {
+                    min_step: 1e-3,
+                    initial_step: 1e-3,
+                    ..settings(method, 1e-7, &[1e-12])
+                },
+                1,
+            );
+            let (mut t, mut y) = (0.0, [1.0]);
+            let e = run(&mut integ, &mut sys, &mut t, &mut y, 1e-3, 100_000).unwrap_err();
+            assert!(
+                matches!(&e, IntegratorError::System(m) if m.contains("below zero")),
+                "{method:?}: {e:?}"
+            );
+        }
+    }
 
     fn sci(v: &[f64]) -> String {
         v.iter()
