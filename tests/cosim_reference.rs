@@ -304,9 +304,9 @@ fn hours(s: &serde_json::Value) -> f64 {
 
 /// The slow step converges: the reference run to its volume budget
 /// ([`run_to_volume_budget`]) with `cosim.max_criterion_fraction_per_step` halved from 0.025
-/// to 0.0125 reaches it within 1 % of the other (measured here: 0.9437 and 0.9412 h, 0.28 %;
-/// with the nearest point's pocket normal 0.33 %, with a spread of 0.1 % between replicates,
-/// and resolved 0.21 %).
+/// to 0.0125 reaches it within 1 % of the other (measured here: 0.9436 and 0.9396 h, 0.43 %;
+/// 0.28 % before the fast path's tolerance split; with the nearest point's pocket normal
+/// 0.33 %, with a spread of 0.1 % between replicates, and resolved 0.21 %).
 #[test]
 fn life_converges_as_the_slow_step_is_halved() {
     let (coarse, fine) = (
@@ -323,8 +323,8 @@ fn life_converges_as_the_slow_step_is_halved() {
 /// A two-segment flight (0.5 h at the study's take-off point, 1.5 h of cruise at 85 % speed
 /// with loads scaled by the speed squared), worn through cycle-averaged to its volume budget
 /// ([`run_to_volume_budget`]): its life converges as the step is halved from 0.025 to 0.0125,
-/// within 1 % (measured here: 1.3689 and 1.3647 h, 0.30 %; resolved with the nearest point's
-/// pocket normal 0.03 %). The life in cycles is the hours over the 2 h cycle (1e-12), and the
+/// within 1 % (measured here: 1.3698 and 1.3637 h, 0.44 %; 0.30 % before the fast path's
+/// tolerance split; resolved with the nearest point's pocket normal 0.03 %). The life in cycles is the hours over the 2 h cycle (1e-12), and the
 /// segments' shares of the worn volume add up to 1 (1e-12), each above 0 (both segments wear
 /// the cage).
 #[test]
