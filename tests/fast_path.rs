@@ -54,15 +54,22 @@ fn the_fast_path_holds_the_balls_speeds_to_the_tolerances() {
     let layout = Layout::new(12);
     let ball = layout.ball(5).start;
     let psi_rate = ball + body::VELOCITY.start + 2;
-    let spin = ball + body::ANGULAR_VELOCITY.start;
+    let spins = body::ANGULAR_VELOCITY.map(|k| ball + k);
     let axial_velocity = ball + body::VELOCITY.start;
+    let radial_position = ball + body::POSITION.start + 1;
+    let orientation = ball + body::ORIENTATION.start;
     let cage_velocity = layout.cage().start + body::VELOCITY.start + 1;
-    for (c, factor) in [
-        (psi_rate, 1.0),
-        (spin, 1.0),
-        (axial_velocity, 10.0),
-        (cage_velocity, 10.0),
-    ] {
+    let cage_spin = layout.cage().start + body::ANGULAR_VELOCITY.start;
+    let held = std::iter::once((psi_rate, 1.0)).chain(spins.clone().map(|c| (c, 1.0)));
+    let loosened = [
+        axial_velocity,
+        radial_position,
+        orientation,
+        cage_velocity,
+        cage_spin,
+    ]
+    .map(|c| (c, 10.0));
+    for (c, factor) in held.chain(loosened) {
         assert_eq!(
             fast.relative_tolerance[c],
             factor * i.relative_tolerance,
@@ -74,6 +81,12 @@ fn the_fast_path_holds_the_balls_speeds_to_the_tolerances() {
         fast.absolute_tolerance[psi_rate],
         i.absolute_tolerance_angular_velocity_rad_s
     );
+    for c in spins {
+        assert_eq!(
+            fast.absolute_tolerance[c],
+            i.absolute_tolerance_angular_velocity_rad_s
+        );
+    }
     assert_eq!(
         fast.absolute_tolerance[axial_velocity],
         10.0 * i.absolute_tolerance_velocity_m_s

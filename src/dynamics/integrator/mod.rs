@@ -55,10 +55,13 @@
 //!   accepted step floored at `1e-4` (initially `1e-4`). With `β = 0` this is the classical
 //!   `0.9 · err^(-1/5)` controller. If a trial of the same call was rejected, `h_new ≤ h`.
 //! - after a **rejected** step: `h_new = h · max(0.2, 0.9 · err^(-α))` (always `< h`).
-//! - after a trial with a **non-finite** stage derivative or new state: `h_new = h / 2`.
+//! - after a trial with a **non-finite** stage derivative or new state, or a stage the system
+//!   could not evaluate (its derivative returned an error at the trial state): `h_new = h / 2`.
 //!
-//! `h_new` is clamped to `[min_step, max_step]`. A trial rejected at `min_step` ends the step
-//! with [`IntegratorError::StepTooSmall`] (or [`IntegratorError::NonFinite`]).
+//! `h_new` is clamped to `[min_step, max_step]`. A trial rejected at `min_step` (or with the
+//! controller's step already there, when landing on `t_end` makes the trial a little longer)
+//! ends the step with [`IntegratorError::StepTooSmall`] (or [`IntegratorError::NonFinite`], or
+//! the system's own error, [`IntegratorError::System`]).
 //!
 //! # Landing on `t_end`
 //!
@@ -138,7 +141,8 @@ pub enum Method {
 pub struct Stats {
     /// Accepted steps.
     pub steps: u64,
-    /// Rejected trial steps (error norm above 1, or a non-finite stage or new state).
+    /// Rejected trial steps (error norm above 1, a non-finite stage or new state, or a stage
+    /// the system could not evaluate).
     pub rejected_steps: u64,
     /// Calls of [`OdeSystem::derivative`], including any that returned an error.
     pub rhs_evaluations: u64,
@@ -452,8 +456,8 @@ impl Integrator {
     /// changed `t` is detected and re-evaluates it anyway.)
     ///
     /// # Panics
-    /// If `y.len()` or the number of absolute tolerances differs from the dimension given to
-    /// [`Integrator::new`].
+    /// If `y.len()` or the number of absolute or relative tolerances differs from the dimension
+    /// given to [`Integrator::new`].
     pub fn step<S: OdeSystem>(
         &mut self,
         system: &mut S,
@@ -471,6 +475,11 @@ impl Integrator {
             self.settings.absolute_tolerance.len(),
             n,
             "number of absolute tolerances differs from the integrator's dimension"
+        );
+        assert_eq!(
+            self.settings.relative_tolerance.len(),
+            n,
+            "number of relative tolerances differs from the integrator's dimension"
         );
         let t0 = *t;
         if t_end <= t0 || t_end.is_nan() {
@@ -511,7 +520,7 @@ impl Integrator {
             }
             let outcome = match self.trial(system, t0, y, h_try, t_new) {
                 Ok(outcome) => outcome,
-                Err(e) if h_try <= min_step => {
+                Err(e) if h_try <= min_step || h <= min_step => {
                     self.h = h_try.max(min_step);
                     return Err(IntegratorError::System(e));
                 }
@@ -558,7 +567,7 @@ impl Integrator {
                 Trial::Done { err, worst } => {
                     self.stats.rejected_steps += 1;
                     refresh_w = self.jacobian.holds(worst);
-                    if h_try <= min_step {
+                    if h_try <= min_step || h <= min_step {
                         self.h = h_try.max(min_step);
                         return Err(IntegratorError::StepTooSmall {
                             t: t0,
@@ -572,7 +581,7 @@ impl Integrator {
                 }
                 Trial::NonFinite { component } => {
                     self.stats.rejected_steps += 1;
-                    if h_try <= min_step {
+                    if h_try <= min_step || h <= min_step {
                         self.h = h_try.max(min_step);
                         return Err(IntegratorError::NonFinite { t: t0, component });
                     }
