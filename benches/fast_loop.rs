@@ -188,17 +188,18 @@ fn main() {
 /// (`fast_path_tolerance_factor = 1`, the fast path before its tolerance split); then the
 /// default path on two threads.
 fn side_by_side(revolutions: f64, worn_pockets: &[String], worn_cage: &[String]) {
+    let pocket_states = [
+        ("new", &[][..]),
+        ("worn", worn_pockets),
+        ("+bore", worn_cage),
+    ];
     println!("side by side, {revolutions} revolutions, one thread (summary statistics only):");
     println!(
         "  {:10} {:8} {:14} {:>8} {:>10} {:>10} {:>12}",
         "path", "pockets", "pocket normal", "rev/s", "steps/rev", "RHS/rev", "Jacobians/rev"
     );
     for (method, path) in [("dopri5", "resolved"), ("ros34pw2", "fast")] {
-        for (pockets, extra) in [
-            ("new", &[][..]),
-            ("worn", worn_pockets),
-            ("+bore", worn_cage),
-        ] {
+        for (pockets, extra) in pocket_states {
             for normal in ["nearest_point", "overlap", "soft_nearest"] {
                 let mut overrides = vec![
                     format!("integrator.method=\"{method}\""),
@@ -216,11 +217,7 @@ fn side_by_side(revolutions: f64, worn_pockets: &[String], worn_cage: &[String])
     println!(
         "the fast path before its tolerance split (integrator.fast_path_tolerance_factor = 1: every component held to the tolerances):"
     );
-    for (pockets, extra) in [
-        ("new", &[][..]),
-        ("worn", worn_pockets),
-        ("+bore", worn_cage),
-    ] {
+    for (pockets, extra) in pocket_states {
         let mut overrides = vec!["integrator.fast_path_tolerance_factor=1".to_string()];
         overrides.extend(extra.iter().cloned());
         side_by_side_row(
@@ -232,11 +229,7 @@ fn side_by_side(revolutions: f64, worn_pockets: &[String], worn_cage: &[String])
     println!(
         "the default path on two threads (a loop that runs alone: its contacts shared with a helper):"
     );
-    for (pockets, extra) in [
-        ("new", &[][..]),
-        ("worn", worn_pockets),
-        ("+bore", worn_cage),
-    ] {
+    for (pockets, extra) in pocket_states {
         side_by_side_row_on(
             2,
             extra,

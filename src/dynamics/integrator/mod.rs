@@ -518,9 +518,13 @@ impl Integrator {
                     worst_component: 0,
                 });
             }
+            // A rejection here ends the step: the trial is at the minimum, or the controller's
+            // step is and landing on `t_end` made the trial a little longer (halving would give
+            // the same trial again).
+            let at_minimum = h_try <= min_step || h <= min_step;
             let outcome = match self.trial(system, t0, y, h_try, t_new) {
                 Ok(outcome) => outcome,
-                Err(e) if h_try <= min_step || h <= min_step => {
+                Err(e) if at_minimum => {
                     self.h = h_try.max(min_step);
                     return Err(IntegratorError::System(e));
                 }
@@ -567,7 +571,7 @@ impl Integrator {
                 Trial::Done { err, worst } => {
                     self.stats.rejected_steps += 1;
                     refresh_w = self.jacobian.holds(worst);
-                    if h_try <= min_step || h <= min_step {
+                    if at_minimum {
                         self.h = h_try.max(min_step);
                         return Err(IntegratorError::StepTooSmall {
                             t: t0,
@@ -581,7 +585,7 @@ impl Integrator {
                 }
                 Trial::NonFinite { component } => {
                     self.stats.rejected_steps += 1;
-                    if h_try <= min_step || h <= min_step {
+                    if at_minimum {
                         self.h = h_try.max(min_step);
                         return Err(IntegratorError::NonFinite { t: t0, component });
                     }
