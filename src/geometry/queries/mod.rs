@@ -132,16 +132,22 @@
 //! search), and each half's triangles within twice [`NEAR_MARGIN`] of its nearest distance
 //! (while the ball stays within the margin, only those are searched, and by the triangle
 //! inequality they hold the nearest point; two triangles as near share the point, an edge or
-//! a vertex, and both searches report the one of lower index). Both give the plain query's
-//! result bit for bit. In worn pockets, where a ball sits within micrometres of tens of
-//! leaves, three in four touching calls are answered from a handful of kept triangles.
+//! a vertex, and both searches report the one of lower index). For the soft-min it keeps
+//! the leaves holding every triangle within its window and twice the margin of the nearest
+//! distance, which by the same inequality hold every triangle the soft-min sums from a centre
+//! within the margin; those leaves are searched triangle by triangle, no bound computed, and
+//! the sums taken in the same (index) order. Both give the plain query's result bit for bit.
+//! In worn pockets, where a ball sits within micrometres of tens of leaves, three in four
+//! touching calls are answered from a handful of kept triangles; with the soft-min, from the
+//! kept leaves (the pocket queries' instructions -37 % with every pocket worn, -19 % new;
+//! callgrind, 12 revolutions, fast path).
 
 use super::GeometryError;
 use super::mesh::Mesh;
 use crate::scenario::{PocketContactNormal, PocketShape};
 use distance::Axis;
 use nalgebra::Vector3;
-use patch_tree::{Half, HalfSearch, NearSet, SoftSums};
+use patch_tree::{Half, HalfSearch, LeafSet, NearSet, SoftSums};
 
 mod bounds;
 mod distance;
@@ -155,7 +161,7 @@ pub use focal::{
     FOCAL_FIT_TOLERANCE, FOCAL_MIN_VERTICES, FOCAL_REACH, FOCAL_SEED_MERGE, FOCAL_SEED_TOLERANCE,
     MAX_FOCAL_POINTS,
 };
-pub use patch_tree::{NEAR_CAPACITY, PATCH_TRIANGLES};
+pub use patch_tree::{LEAF_CAPACITY, NEAR_CAPACITY, PATCH_TRIANGLES};
 
 /// Two contacts whose points are closer than this are one contact, m.
 pub const SAME_POINT_DISTANCE: f64 = 1e-12;
@@ -387,7 +393,8 @@ impl PocketQuery {
     /// The contacts of a ball (centre in the pocket frame, m) with the walls: at most one per
     /// half, those with positive penetration, merged as the [module docs](self) say. Empty,
     /// without searching a triangle, when the broad phase shows the ball cannot reach a wall;
-    /// empty also for a non-finite centre or radius. No heap allocation.
+    /// empty also for a non-finite centre or radius. No heap allocation (the soft-min's
+    /// measured triangles go to a buffer each thread reuses).
     pub fn contacts(&self, ball_centre: [f64; 3], ball_radius: f64) -> Contacts {
         self.search(ball_centre, ball_radius, ball_radius + self.soft_reach())
             .0
@@ -396,7 +403,8 @@ impl PocketQuery {
     /// As [`PocketQuery::contacts`], for the same ball again: `memory` holds what the last
     /// search learnt ([`WallMemory`]). The search is skipped while the ball cannot have
     /// reached a wall since, and each half's nearest point is sought among the few triangles
-    /// that can hold it while the ball is within [`NEAR_MARGIN`] of where it was searched.
+    /// (or, for the soft-min, the few leaves) that can hold it while the ball is within
+    /// [`NEAR_MARGIN`] of where it was searched.
     /// The result is the same as [`PocketQuery::contacts`]'.
     pub fn contacts_remembering(
         &self,
@@ -411,19 +419,40 @@ impl PocketQuery {
             return Contacts::default();
         }
         let look = ball_radius * (1.0 + MEMORY_MARGIN);
+        let near_enough = moved < NEAR_MARGIN && memory.look == look;
         if self.normal == PocketContactNormal::SoftNearest {
-            // Its search sums the triangles near the nearest point as it finds it (one
-            // descent), which the kept triangles cannot hold: the tree, every time.
-            let (out, clear) = self.search(ball_centre, ball_radius, look);
+            let window = self.soft_reach();
+            if near_enough && memory.leaves.iter().all(|l| l.is_known()) {
+                let leaves = &memory.leaves;
+                return self
+                    .search_with(ball_centre, ball_radius, look, |h, c| {
+                        self.halves[h].nearest_soft_among(&leaves[h], c, look, SOFT_LENGTH, window)
+                    })
+                    .0;
+            }
+            let mut leaves = [LeafSet::default(); 2];
+            let (out, clear) = self.search_with(ball_centre, ball_radius, look, |h, c| {
+                let (search, set) = self.halves[h].nearest_soft_keeping(
+                    &self.axis,
+                    c,
+                    look,
+                    SOFT_LENGTH,
+                    window,
+                    NEAR_MARGIN,
+                );
+                leaves[h] = set;
+                search
+            });
             *memory = WallMemory {
                 centre: ball_centre,
                 clear,
                 look,
                 near: [NearSet::default(); 2],
+                leaves,
             };
             return out;
         }
-        if moved < NEAR_MARGIN && memory.look == look && memory.near.iter().all(|n| n.is_known()) {
+        if near_enough && memory.near.iter().all(|n| n.is_known()) {
             let near = &memory.near;
             return self
                 .search_with(ball_centre, ball_radius, look, |h, c| {
@@ -443,6 +472,7 @@ impl PocketQuery {
             clear,
             look,
             near,
+            leaves: [LeafSet::default(); 2],
         };
         out
     }
@@ -624,6 +654,10 @@ pub struct WallMemory {
     /// Each half's triangles that hold its nearest point from a centre within [`NEAR_MARGIN`]
     /// of `centre` ([`patch_tree::Half::nearest_keeping`]).
     near: [NearSet; 2],
+    /// For the soft-min normal, each half's leaves that hold every triangle its sums take
+    /// from a centre within [`NEAR_MARGIN`] of `centre`
+    /// ([`patch_tree::Half::nearest_soft_keeping`]).
+    leaves: [LeafSet; 2],
 }
 
 /// How far a ball may move from where its pocket was last searched and still have its nearest
@@ -632,6 +666,8 @@ pub struct WallMemory {
 /// answer 50, 66, 75, 78 and 72 % of the searched calls from the kept triangles (2.3, 3.3,
 /// 6.4, 10 and 13 of them a half); from 2 um on more than [`NEAR_CAPACITY`] triangles lie
 /// within the margin of a worn scar's nearest point ever more often, and the saving falls.
+/// The soft-min's kept leaves, the same pockets without the bore (12 revolutions, callgrind):
+/// 0.5, 1, 2 and 4 um take 4.64, 4.50, 4.63 and 5.30 billion instructions.
 pub const NEAR_MARGIN: f64 = 1e-6;
 
 /// The soft-min's length `e` for [`PocketContactNormal::SoftNearest`], m (the
@@ -734,11 +770,10 @@ mod tests {
     /// A remembering query gives exactly what a plain one does, call by call, along random
     /// walks of ball centres (steps of about a micrometre, as between right-hand sides) in the
     /// new and the scarred pockets, into and out of contact, with each contact normal: the
-    /// same points, normals, penetrations and triangles, bit for bit. On the way it skips
-    /// searches (the ball clear of the walls; at least 2000 of the 20000 calls) and, but for
-    /// the soft-min (which searches the tree whenever it cannot skip), answers more than half
-    /// of the touching calls from the triangles the last search kept ([`NEAR_MARGIN`];
-    /// measured 69 to 70 %).
+    /// same points, normals, penetrations, depth gradients and triangles, bit for bit. On the
+    /// way it skips searches (the ball clear of the walls; at least 2000 of the 20000 calls)
+    /// and answers more than half of the touching calls from the triangles (or, for the
+    /// soft-min, the leaves) the last search kept ([`NEAR_MARGIN`]; measured 67 to 70 %).
     #[test]
     fn remembering_query_equals_plain_query() {
         let mut rng = Lcg(99);
@@ -786,6 +821,7 @@ mod tests {
                         assert_eq!(a.point, b.point);
                         assert_eq!(a.normal, b.normal);
                         assert_eq!(a.penetration, b.penetration);
+                        assert_eq!(a.depth_gradient, b.depth_gradient);
                         assert_eq!(a.triangle, b.triangle);
                     }
                 }
@@ -794,13 +830,10 @@ mod tests {
                      triangles, {touching} calls touching"
                 );
                 assert!(skipped > 2000, "{skipped} searches skipped");
-                // The soft-min searches the tree whenever it cannot skip.
-                if normal != PocketContactNormal::SoftNearest {
-                    assert!(
-                        2 * kept > touching,
-                        "{kept} of {touching} touching calls answered from kept triangles"
-                    );
-                }
+                assert!(
+                    2 * kept > touching,
+                    "{kept} of {touching} touching calls answered from kept triangles"
+                );
                 assert!(touching > 100, "{touching} calls touching");
             }
         }

@@ -21,51 +21,68 @@ pub const PATCH_TRIANGLES: usize = 8;
 /// at most 2^32 triangles make trees at most 31 levels deep.
 const STACK: usize = 40;
 
-/// Most triangles [`Half::nearest_soft`] sums from its own descent.
-pub const SOFT_CAPACITY: usize = 96;
-
 /// Most triangles a [`NearSet`] holds.
 pub const NEAR_CAPACITY: usize = 48;
 
-/// Triangles of a half (indices into its `tris`) among which its nearest point from a centre
-/// near where they were found lies ([`Half::nearest_keeping`]); not `known` when there were
-/// more than [`NEAR_CAPACITY`]. The default knows nothing.
+/// Most leaves a [`LeafSet`] holds.
+pub const LEAF_CAPACITY: usize = 32;
+
+/// At most `N` indices of a half (triangles or nodes) kept by a search for the next query of
+/// the same ball; not `known` when more were needed. The default knows nothing.
 #[derive(Debug, Clone, Copy)]
-pub(super) struct NearSet {
+pub(super) struct Kept<const N: usize> {
     known: bool,
     len: u8,
-    tris: [u32; NEAR_CAPACITY],
+    items: [u32; N],
 }
 
-impl Default for NearSet {
+impl<const N: usize> Default for Kept<N> {
     fn default() -> Self {
         Self {
             known: false,
             len: 0,
-            tris: [0; NEAR_CAPACITY],
+            items: [0; N],
         }
     }
 }
 
-impl NearSet {
+impl<const N: usize> Kept<N> {
     pub(super) fn is_known(&self) -> bool {
         self.known
     }
 
-    fn triangles(&self) -> &[u32] {
-        &self.tris[..self.len as usize]
+    fn items(&self) -> &[u32] {
+        &self.items[..self.len as usize]
     }
 
-    /// Adds triangle `i`; false when full.
+    /// Adds index `i`; false when full.
     fn push(&mut self, i: u32) -> bool {
-        if (self.len as usize) < NEAR_CAPACITY {
-            self.tris[self.len as usize] = i;
+        if (self.len as usize) < N {
+            self.items[self.len as usize] = i;
             self.len += 1;
             true
         } else {
             false
         }
     }
+}
+
+/// Triangles of a half (indices into its `tris`) among which its nearest point from a centre
+/// near where they were found lies ([`Half::nearest_keeping`]).
+pub(super) type NearSet = Kept<NEAR_CAPACITY>;
+
+/// Leaves of a half (indices into its `nodes`) that hold every triangle its soft-min search
+/// from a centre near where they were found sums ([`Half::nearest_soft_keeping`]).
+pub(super) type LeafSet = Kept<LEAF_CAPACITY>;
+
+/// A triangle a search measured: its index in the half's `tris`, its squared distance from
+/// the centre and its nearest point.
+type Measured = (u32, f64, Vector3<f64>);
+
+thread_local! {
+    /// The triangles a soft-min search measured within its window, reused call after call on
+    /// each thread (no allocation once it has grown to the largest window).
+    static MEASURED: std::cell::RefCell<Vec<Measured>> = const { std::cell::RefCell::new(Vec::new()) };
 }
 
 /// The soft-min distance of a ball centre `c` to a set of triangles, by its sums about the
@@ -143,6 +160,8 @@ pub(super) struct Half {
     pub(super) boxes: Vec<PatchBox>,
     pub(super) focal: Vec<Focal>,
     pub(super) shells: Vec<ShellBound>,
+    /// The leaf (index into `nodes`) of each triangle (index into `tris`).
+    leaf_of: Vec<u32>,
 }
 
 impl Half {
@@ -176,6 +195,12 @@ impl Half {
             .map(|&(range, _)| PatchBox::of(mesh, &members[range[0] as usize..range[1] as usize]))
             .collect();
         let (tris, planes) = members.iter().map(|&t| Tri::new(mesh, t as usize)).unzip();
+        let mut leaf_of = vec![0; members.len()];
+        for (i, node) in nodes.iter().enumerate() {
+            if node.children.is_none() {
+                leaf_of[node.range[0] as usize..node.range[1] as usize].fill(i as u32);
+            }
+        }
         let mut half = Self {
             tris,
             planes,
@@ -183,6 +208,7 @@ impl Half {
             boxes,
             focal: Vec::new(),
             shells: Vec::new(),
+            leaf_of,
         };
         half.find_focal_points(mesh, axis, &members);
         half
@@ -293,42 +319,14 @@ impl Half {
         widen: f64,
         mut keep: impl FnMut(u32, f64, &Vector3<f64>),
     ) -> (Option<(Vector3<f64>, u32, f64)>, u16) {
-        let mut found = None;
-        // Squared distances from here on.
-        let mut best2 = max_dist * max_dist;
-        let limit = |best2: f64| {
-            if widen > 0.0 {
-                let d = best2.sqrt() + widen;
-                d * d
-            } else {
-                best2
+        let mut best = Best::within(max_dist, widen);
+        let leaves = self.search_leaves(axis, centre, best.limit2(), |first, tris| {
+            for i in first..first + tris.len() as u32 {
+                best.measure(self, i, centre, &mut keep);
             }
-        };
-        let leaves = self.search_leaves(axis, centre, limit(best2), |first, tris| {
-            let planes = &self.planes[first as usize..first as usize + tris.len()];
-            for (i, (plane, tri)) in planes.iter().zip(tris).enumerate() {
-                let height = plane.height(centre);
-                let limit2 = limit(best2);
-                // Strictly: a triangle as near as the best may share its point ([`closer`]).
-                if height * height > limit2 {
-                    continue;
-                }
-                let point = tri.nearest(centre);
-                let d2 = (centre - point).norm_squared();
-                if d2 < limit2 {
-                    keep(first + i as u32, d2, &point);
-                }
-                if closer(d2, tri.original, best2, &found) {
-                    best2 = d2;
-                    found = Some((point, tri.original));
-                }
-            }
-            limit(best2)
+            best.limit2()
         });
-        (
-            found.map(|(point, t)| (point, t, (point - centre).norm())),
-            leaves,
-        )
+        (best.nearest(centre), leaves)
     }
 
     /// The point nearest `centre` among the triangles of `set` if closer than `max_dist`, as
@@ -340,22 +338,11 @@ impl Half {
         centre: &Vector3<f64>,
         max_dist: f64,
     ) -> Option<(Vector3<f64>, u32, f64)> {
-        let mut found = None;
-        let mut best2 = max_dist * max_dist;
-        for &i in set.triangles() {
-            let height = self.planes[i as usize].height(centre);
-            if height * height > best2 {
-                continue;
-            }
-            let tri = &self.tris[i as usize];
-            let point = tri.nearest(centre);
-            let d2 = (centre - point).norm_squared();
-            if closer(d2, tri.original, best2, &found) {
-                best2 = d2;
-                found = Some((point, tri.original));
-            }
+        let mut best = Best::within(max_dist, 0.0);
+        for &i in set.items() {
+            best.measure(self, i, centre, &mut |_, _, _| {});
         }
-        found.map(|(point, t)| (point, t, (point - centre).norm()))
+        best.nearest(centre)
     }
 
     /// The direction of the overlap of a ball of `radius` `r` at `centre` `c` with the half
@@ -390,13 +377,10 @@ impl Half {
     }
 
     /// As [`Half::nearest`] (out to `max_dist`), and the half's soft-min sums about the
-    /// nearest distance found ([`Half::soft_sums`]), in one descent: the search widened by
-    /// `window` hands over every triangle within the best distance so far plus `window`, and
-    /// those within the nearest distance plus `window` are summed in the order of their
-    /// indices (a canonical order, which a remembering query answering from kept triangles
-    /// would need to give the same bits; measured not to pay, issue 15's note, so nothing
-    /// relies on it yet). More than [`SOFT_CAPACITY`] handed over: the sums by
-    /// [`Half::soft_sums`]' own descent, in its order.
+    /// nearest distance found, in one descent: the search widened by `window` measures every
+    /// triangle within the nearest distance plus `window` (and some beyond), and those within
+    /// it are summed in the order of their indices ([`soft_sums`]): a canonical order, so that
+    /// [`Half::nearest_soft_among`], answering from kept leaves, gives the same bits.
     pub(super) fn nearest_soft(
         &self,
         axis: &Axis,
@@ -405,51 +389,80 @@ impl Half {
         length: f64,
         window: f64,
     ) -> HalfSearch {
-        let mut kept = [(0u32, 0.0f64, Vector3::zeros()); SOFT_CAPACITY];
-        let (mut count, mut overflow) = (0usize, false);
-        let (found, leaves) = self.nearest_widened(axis, centre, max_dist, window, |i, d2, p| {
-            if count < SOFT_CAPACITY {
-                kept[count] = (i, d2, *p);
-                count += 1;
-            } else {
-                overflow = true;
-            }
-        });
-        let Some((_, _, nearest)) = found else {
-            return (None, leaves, None);
-        };
-        if overflow {
-            let (sums, more) = self.soft_sums(axis, centre, nearest, length, window);
-            return (found, leaves.saturating_add(more), Some(sums));
-        }
-        let kept = &mut kept[..count];
-        kept.sort_unstable_by_key(|k| k.0);
-        let reach = nearest + window;
-        let mut sums = SoftSums::about(nearest);
-        for (_, d2, point) in kept.iter().filter(|k| k.1 < reach * reach) {
-            sums.add(centre, d2.sqrt(), point, length);
-        }
-        (found, leaves, Some(sums))
+        self.nearest_soft_keeping(axis, centre, max_dist, length, window, 0.0)
+            .0
     }
 
-    /// The soft-min sums of the half about its nearest distance `nearest` from `centre`
-    /// ([`SoftSums`], the [module docs](super), "Contact normal"): over every triangle `i`
-    /// closer than `nearest + window`, its distance `d_i`, nearest point `p_i`, the weight
-    /// `w_i = exp(-(d_i - nearest) / length)`, summed, and `w_i (centre - p_i) / d_i` (the
-    /// gradient of `d_i`), summed; and the number of leaves searched.
-    pub(super) fn soft_sums(
+    /// As [`Half::nearest_soft`], the same result, and the leaves that hold every triangle
+    /// the soft-min search sums from any centre less than `margin` from `centre`
+    /// ([`LeafSet`]): those with a triangle closer to `centre` than `min(distance, max_dist)
+    /// + window + 2 margin`. By the triangle inequality, from a centre `c` with `|c - centre|
+    /// < margin` the nearest distance is at most `distance + margin`, so a triangle within it
+    /// plus `window` of `c` is less than `distance + window + 2 margin` from `centre` (and one
+    /// within `max_dist` of `c` less than `max_dist + margin`). The descent is widened by
+    /// `window + 2 margin` to measure them. Unknown when more than [`LEAF_CAPACITY`] leaves
+    /// hold them.
+    pub(super) fn nearest_soft_keeping(
         &self,
         axis: &Axis,
         centre: &Vector3<f64>,
-        nearest: f64,
+        max_dist: f64,
         length: f64,
         window: f64,
-    ) -> (SoftSums, u16) {
-        let mut sums = SoftSums::about(nearest);
-        let (_, leaves) = self.nearest_widened(axis, centre, nearest, window, |_, d2, point| {
-            sums.add(centre, d2.sqrt(), point, length);
-        });
-        (sums, leaves)
+        margin: f64,
+    ) -> (HalfSearch, LeafSet) {
+        MEASURED.with_borrow_mut(|measured| {
+            measured.clear();
+            let widen = window + 2.0 * margin;
+            let (found, leaves) =
+                self.nearest_widened(axis, centre, max_dist, widen, |i, d2, p| {
+                    measured.push((i, d2, *p))
+                });
+            let sums =
+                found.map(|(_, _, nearest)| soft_sums(measured, centre, nearest, length, window));
+            // `soft_sums` left them in the order of their indices, which runs leaf by leaf.
+            let hold = found.map_or(max_dist, |(_, _, d)| d.min(max_dist)) + widen;
+            let mut set = LeafSet::default();
+            set.known = true;
+            for &(i, _, _) in measured.iter().filter(|m| m.1 < hold * hold) {
+                let leaf = self.leaf_of[i as usize];
+                if set.items().last() != Some(&leaf) && !set.push(leaf) {
+                    set = LeafSet::default();
+                    break;
+                }
+            }
+            ((found, leaves, sums), set)
+        })
+    }
+
+    /// As [`Half::nearest_soft`] from the triangles of the leaves `set` alone: the same
+    /// result when `set` holds every triangle that search sums ([`Half::nearest_soft_keeping`]
+    /// for a centre less than its margin away), as the same triangles are measured the same
+    /// way, the nearest by the same rule ([`closer`]) and the window's summed in the same
+    /// order.
+    pub(super) fn nearest_soft_among(
+        &self,
+        set: &LeafSet,
+        centre: &Vector3<f64>,
+        max_dist: f64,
+        length: f64,
+        window: f64,
+    ) -> HalfSearch {
+        MEASURED.with_borrow_mut(|measured| {
+            measured.clear();
+            let mut best = Best::within(max_dist, window);
+            let mut keep = |i, d2, p: &Vector3<f64>| measured.push((i, d2, *p));
+            for &leaf in set.items() {
+                let [first, end] = self.nodes[leaf as usize].range;
+                for i in first..end {
+                    best.measure(self, i, centre, &mut keep);
+                }
+            }
+            let found = best.nearest(centre);
+            let sums =
+                found.map(|(_, _, nearest)| soft_sums(measured, centre, nearest, length, window));
+            (found, set.items().len() as u16, sums)
+        })
     }
 
     /// Descend the tree from `centre`, nearer child first, and search every leaf whose lower
@@ -557,6 +570,90 @@ impl Half {
 /// ([`Half::nearest_among`]) report the same one.
 fn closer(d2: f64, t: u32, best2: f64, found: &Option<(Vector3<f64>, u32)>) -> bool {
     d2 < best2 || (d2 == best2 && found.is_some_and(|(_, best)| t < best))
+}
+
+/// A nearest-point search's state: the best squared distance so far (at first `max_dist`
+/// squared) and its point and original triangle; triangles are measured out to the best
+/// distance plus `widen`.
+struct Best {
+    best2: f64,
+    found: Option<(Vector3<f64>, u32)>,
+    widen: f64,
+}
+
+impl Best {
+    fn within(max_dist: f64, widen: f64) -> Self {
+        Best {
+            best2: max_dist * max_dist,
+            found: None,
+            widen,
+        }
+    }
+
+    /// The squared distance out to which triangles are measured.
+    fn limit2(&self) -> f64 {
+        if self.widen > 0.0 {
+            let d = self.best2.sqrt() + self.widen;
+            d * d
+        } else {
+            self.best2
+        }
+    }
+
+    /// Measures triangle `i` of `half` (its plane's height first, then its nearest point),
+    /// hands it to `keep(i, squared distance, point)` if within the limit, and keeps it if
+    /// [`closer`] than the best.
+    fn measure(
+        &mut self,
+        half: &Half,
+        i: u32,
+        centre: &Vector3<f64>,
+        keep: &mut impl FnMut(u32, f64, &Vector3<f64>),
+    ) {
+        let height = half.planes[i as usize].height(centre);
+        let limit2 = self.limit2();
+        // Strictly: a triangle as near as the best may share its point ([`closer`]).
+        if height * height > limit2 {
+            return;
+        }
+        let tri = &half.tris[i as usize];
+        let point = tri.nearest(centre);
+        let d2 = (centre - point).norm_squared();
+        if d2 < limit2 {
+            keep(i, d2, &point);
+        }
+        if closer(d2, tri.original, self.best2, &self.found) {
+            self.best2 = d2;
+            self.found = Some((point, tri.original));
+        }
+    }
+
+    /// The nearest point found: (point, original triangle, distance).
+    fn nearest(&self, centre: &Vector3<f64>) -> Option<(Vector3<f64>, u32, f64)> {
+        self.found
+            .map(|(point, t)| (point, t, (point - centre).norm()))
+    }
+}
+
+/// The soft-min sums ([`SoftSums`], the [module docs](super), "Contact normal") about the
+/// nearest distance `nearest` from `centre`: over every triangle `i` of `measured` closer than
+/// `nearest + window`, in the order of their indices (`measured` is left sorted), its distance
+/// `d_i`, nearest point `p_i`, the weight `w_i = exp(-(d_i - nearest) / length)`, summed, and
+/// `w_i (centre - p_i) / d_i` (the gradient of `d_i`), summed.
+fn soft_sums(
+    measured: &mut [Measured],
+    centre: &Vector3<f64>,
+    nearest: f64,
+    length: f64,
+    window: f64,
+) -> SoftSums {
+    measured.sort_unstable_by_key(|m| m.0);
+    let reach = nearest + window;
+    let mut sums = SoftSums::about(nearest);
+    for (_, d2, point) in measured.iter().filter(|m| m.1 < reach * reach) {
+        sums.add(centre, d2.sqrt(), point, length);
+    }
+    sums
 }
 
 /// Order `members[..]` (starting at `offset` in the half's order) for a tree: push this node's
