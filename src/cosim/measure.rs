@@ -10,12 +10,17 @@
 use crate::geometry::mesh::Mesh;
 use nalgebra::Vector3;
 
-/// Distance along the ray `origin + t direction` (unit) to the nearest triangle of `mesh`, by
-/// the Moller-Trumbore intersection; `None` when the ray misses.
-pub fn ray_distance(mesh: &Mesh, origin: Vector3<f64>, direction: Vector3<f64>) -> Option<f64> {
+/// Distance along the ray `origin + t direction` (unit) to the nearest of the triangles
+/// `candidates` of `mesh`, by the Moller-Trumbore intersection; `None` when the ray misses.
+pub fn ray_distance(
+    mesh: &Mesh,
+    candidates: impl IntoIterator<Item = usize>,
+    origin: Vector3<f64>,
+    direction: Vector3<f64>,
+) -> Option<f64> {
     let mut best: Option<f64> = None;
-    for t in &mesh.triangles {
-        let [a, b, c] = t.map(|i| Vector3::from(mesh.vertices[i as usize]));
+    for t in candidates {
+        let [a, b, c] = mesh.triangles[t].map(|i| Vector3::from(mesh.vertices[i as usize]));
         let (e1, e2) = (b - a, c - a);
         let p = direction.cross(&e2);
         let det = e1.dot(&p);
@@ -40,15 +45,36 @@ pub fn ray_distance(mesh: &Mesh, origin: Vector3<f64>, direction: Vector3<f64>) 
     best
 }
 
+/// A triangle farther than this from a ray's plane on one side is not tried, m: far beyond the
+/// rounding of the intersection test (1e-19 m at a pocket's size), so the result is the test of
+/// every triangle.
+const RAY_PLANE_MARGIN: f64 = 1e-9;
+
 /// Circumferential diametral clearance of a pocket mesh (pocket frame) for a ball of
-/// `ball_diameter`, the largest over `heights` (values of `w`, m).
+/// `ball_diameter`, the largest over `heights` (values of `w`, m). The rays along `+-v` at a
+/// height `w` lie in the plane `w = const`, so only the triangles whose `w` extent reaches it
+/// (within [`RAY_PLANE_MARGIN`]) are tried: a sixteenth of a 16-row pocket's.
 pub fn pocket_clearance(mesh: &Mesh, ball_diameter: f64, heights: &[f64]) -> Option<f64> {
+    let extents: Vec<[f64; 2]> = mesh
+        .triangles
+        .iter()
+        .map(|t| {
+            let w = t.map(|i| mesh.vertices[i as usize][2]);
+            [w[0].min(w[1]).min(w[2]), w[0].max(w[1]).max(w[2])]
+        })
+        .collect();
     let mut widest: Option<f64> = None;
     for &w in heights {
+        let crossing: Vec<usize> = (0..extents.len())
+            .filter(|&t| {
+                let [lo, hi] = extents[t];
+                lo <= w + RAY_PLANE_MARGIN && hi >= w - RAY_PLANE_MARGIN
+            })
+            .collect();
         let origin = Vector3::new(0.0, 0.0, w);
         let (Some(ahead), Some(behind)) = (
-            ray_distance(mesh, origin, Vector3::y()),
-            ray_distance(mesh, origin, -Vector3::y()),
+            ray_distance(mesh, crossing.iter().copied(), origin, Vector3::y()),
+            ray_distance(mesh, crossing.iter().copied(), origin, -Vector3::y()),
         ) else {
             continue;
         };

@@ -624,7 +624,7 @@ impl Clearances {
     fn measure(model: &Model, surfaces: &RestSurfaces) -> Self {
         let pockets: Vec<f64> = surfaces
             .pockets
-            .iter()
+            .par_iter()
             .map(|m| pocket_clearance(model, m))
             .collect();
         // The land's stretches in the cage frame: the cage centred on the ring.
@@ -778,9 +778,11 @@ fn criteria_advance(
         let after = progress
             .surfaces
             .pockets
-            .iter()
+            .par_iter()
             .zip(&rates.pockets)
             .map(|(m, r)| pocket_clearance(model, &worn_mesh(m, r, dt)))
+            .collect::<Vec<_>>()
+            .into_iter()
             .fold(f64::NAN, f64::max);
         let made = first.map_or(clearances.pocket_max, |r| r.pocket_clearance_max_m);
         count(clearances.pocket_max, after, made, limit * 1e-3);

@@ -8,7 +8,6 @@
 use super::GeometryError;
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
-use std::collections::HashMap;
 use std::io::Write;
 use std::path::Path;
 
@@ -503,46 +502,21 @@ pub fn validate(mesh: &Mesh, expect: Orientation) -> Result<MeshReport, Geometry
         }
     }
 
-    // Edge use: undirected edge -> (triangle, traversed from the smaller index to the larger).
-    let mut edges: HashMap<(u32, u32), Vec<(usize, bool)>> =
-        HashMap::with_capacity(mesh.triangles.len() * 3 / 2 + 8);
+    // Edge use: every (undirected edge `lo << 32 | hi`, place `3 t + k` of the use in the
+    // triangles' order (edge `k` of triangle `t`), traversed from the smaller index to the
+    // larger), sorted, so that an edge's uses are one run, in the triangles' order. An error
+    // names the edge met first going through the triangles in order: the bad run whose first
+    // use comes first.
+    type Use = (u64, u32, bool);
+    let mut uses: Vec<Use> = Vec::with_capacity(3 * mesh.triangles.len());
     for (t, &[a, b, c]) in mesh.triangles.iter().enumerate() {
-        for (p, q) in [(a, b), (b, c), (c, a)] {
-            edges
-                .entry((p.min(q), p.max(q)))
-                .or_default()
-                .push((t, p < q));
+        for (k, (p, q)) in [(a, b), (b, c), (c, a)].into_iter().enumerate() {
+            let key = (u64::from(p.min(q)) << 32) | u64::from(p.max(q));
+            uses.push((key, (3 * t + k) as u32, p < q));
         }
     }
-    let edge_of = |p: u32, q: u32| (p.min(q), p.max(q));
-    for &[a, b, c] in &mesh.triangles {
-        for (p, q) in [(a, b), (b, c), (c, a)] {
-            let key = edge_of(p, q);
-            let uses = &edges[&key];
-            if uses.len() > 2 {
-                return Err(GeometryError::NonManifoldEdge {
-                    edge: [key.0, key.1],
-                    triangles: uses.iter().map(|u| u.0).collect(),
-                });
-            }
-        }
-    }
-    for &[a, b, c] in &mesh.triangles {
-        for (p, q) in [(a, b), (b, c), (c, a)] {
-            let key = edge_of(p, q);
-            if let [first, second] = edges[&key][..]
-                && first.1 == second.1
-            {
-                return Err(GeometryError::InconsistentOrientation {
-                    edge: [p, q],
-                    first: first.0,
-                    second: second.0,
-                });
-            }
-        }
-    }
-
-    // Boundary edges and their connected components (union-find over vertices).
+    uses.sort_unstable();
+    let ends = |key: u64| [(key >> 32) as u32, key as u32];
     let mut parent: Vec<u32> = (0..nv as u32).collect();
     fn root(parent: &mut [u32], mut i: u32) -> u32 {
         while parent[i as usize] != i {
@@ -552,19 +526,50 @@ pub fn validate(mesh: &Mesh, expect: Orientation) -> Result<MeshReport, Geometry
         }
         i
     }
-    let mut boundary_edges = 0;
-    let mut on_boundary = vec![false; nv];
-    for (&(p, q), uses) in &edges {
-        if uses.len() == 1 {
-            boundary_edges += 1;
-            on_boundary[p as usize] = true;
-            on_boundary[q as usize] = true;
-            let (rp, rq) = (root(&mut parent, p), root(&mut parent, q));
-            if rp != rq {
-                parent[rp as usize] = rq;
-            }
+    let (mut non_manifold, mut inconsistent) = (None::<&[_]>, None::<&[_]>);
+    /// Of a bad run so far and another, the one whose first use comes first.
+    fn first_of<'a>(bad: Option<&'a [Use]>, run: &'a [Use]) -> Option<&'a [Use]> {
+        match bad {
+            Some(b) if b[0].1 < run[0].1 => Some(b),
+            _ => Some(run),
         }
     }
+    let mut boundary_edges = 0;
+    let mut on_boundary = vec![false; nv];
+    for run in uses.chunk_by(|a, b| a.0 == b.0) {
+        match run {
+            [(key, _, _)] => {
+                // A boundary edge: its ends join one boundary loop (union-find over vertices).
+                let [p, q] = ends(*key);
+                boundary_edges += 1;
+                on_boundary[p as usize] = true;
+                on_boundary[q as usize] = true;
+                let (rp, rq) = (root(&mut parent, p), root(&mut parent, q));
+                if rp != rq {
+                    parent[rp as usize] = rq;
+                }
+            }
+            [first, second] if first.2 == second.2 => inconsistent = first_of(inconsistent, run),
+            [_, _] => {}
+            _ => non_manifold = first_of(non_manifold, run),
+        }
+    }
+    if let Some(run) = non_manifold {
+        return Err(GeometryError::NonManifoldEdge {
+            edge: ends(run[0].0),
+            triangles: run.iter().map(|u| u.1 as usize / 3).collect(),
+        });
+    }
+    if let Some([first, second]) = inconsistent {
+        // As the first use traverses it.
+        let [lo, hi] = ends(first.0);
+        return Err(GeometryError::InconsistentOrientation {
+            edge: if first.2 { [lo, hi] } else { [hi, lo] },
+            first: first.1 as usize / 3,
+            second: second.1 as usize / 3,
+        });
+    }
+
     let mut boundary_loops = 0;
     for (i, &on) in on_boundary.iter().enumerate() {
         if on && root(&mut parent, i as u32) == i as u32 {

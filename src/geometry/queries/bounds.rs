@@ -112,27 +112,31 @@ pub(super) struct AxisBound {
 }
 
 impl AxisBound {
-    /// The bound of `triangles` of `mesh`, `rho[t]` the distance of triangle `t` from the axis.
-    pub(super) fn of(mesh: &Mesh, axis: &Axis, triangles: &[u32], rho: &[f64]) -> Self {
+    /// The bound of `triangles` of `mesh`, `rho[t]` the distance of triangle `t` from the axis,
+    /// `at_axis[v]` vertex `v` decomposed about it ([`Axis::decompose`]).
+    pub(super) fn of(
+        mesh: &Mesh,
+        axis: &Axis,
+        at_axis: &[(f64, Vector3<f64>, f64)],
+        triangles: &[u32],
+        rho: &[f64],
+    ) -> Self {
         let mut rho_min = f64::INFINITY;
         let mut along = [f64::INFINITY, f64::NEG_INFINITY];
+        let corners = |t: u32| mesh.triangles[t as usize].map(|v| &at_axis[v as usize]);
         for &t in triangles {
             rho_min = rho_min.min(rho[t as usize]);
-            for p in &mesh.corners(t as usize) {
-                let (_, _, t) = axis.decompose(p);
-                along = [along[0].min(t), along[1].max(t)];
+            for (_, _, t) in corners(t) {
+                along = [along[0].min(*t), along[1].max(*t)];
             }
         }
         if matches!(axis, Axis::Point(_)) {
             along = [f64::NEG_INFINITY, f64::INFINITY];
         }
         let cone = Cone::of(
-            triangles.iter().flat_map(|&t| {
-                mesh.corners(t as usize).map(|p| {
-                    let (s, dir, _) = axis.decompose(&p);
-                    (s > 0.0).then_some(dir)
-                })
-            }),
+            triangles
+                .iter()
+                .flat_map(|&t| corners(t).map(|(s, dir, _)| (*s > 0.0).then_some(*dir))),
             match axis {
                 Axis::Line { direction, .. } => Some(*direction),
                 Axis::Point(_) => None,
@@ -324,11 +328,13 @@ mod tests {
                             lb <= nearest + 1e-18,
                             "axis bound {lb} > {nearest}, node {n}"
                         );
-                        let lb = half.boxes[n].lower_bound_squared(&c).sqrt();
-                        assert!(
-                            lb <= nearest + 1e-18,
-                            "box bound {lb} > {nearest}, node {n}"
-                        );
+                        if let Some(leaf_box) = &half.boxes[n] {
+                            let lb = leaf_box.lower_bound_squared(&c).sqrt();
+                            assert!(
+                                lb <= nearest + 1e-18,
+                                "box bound {lb} > {nearest}, node {n}"
+                            );
+                        }
                         for (k, f) in half.focal.iter().enumerate() {
                             let delta = c - f.point;
                             let e = delta.norm();

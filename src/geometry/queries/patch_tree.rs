@@ -149,15 +149,15 @@ pub(super) struct Node {
 }
 
 /// One half of the pocket: its triangles (in the order of the tree's leaves) and their planes
-/// (the same order), the tree (root first) and every node's box (the same order; the search
-/// uses the leaves'), its focal points, and the bound of every node about every focal point
-/// (`shells[node * focal.len() + k]`).
+/// (the same order), the tree (root first) and every leaf's box (the nodes' order, none for an
+/// inner node: the search uses the leaves' alone), its focal points, and the bound of every
+/// node about every focal point (`shells[node * focal.len() + k]`).
 #[derive(Debug, Clone, Default)]
 pub(super) struct Half {
     pub(super) tris: Vec<Tri>,
     planes: Vec<Plane>,
     pub(super) nodes: Vec<Node>,
-    pub(super) boxes: Vec<PatchBox>,
+    pub(super) boxes: Vec<Option<PatchBox>>,
     pub(super) focal: Vec<Focal>,
     pub(super) shells: Vec<ShellBound>,
     /// The leaf (index into `nodes`) of each triangle (index into `tris`).
@@ -177,12 +177,18 @@ impl Half {
             .collect();
         let mut ranges = Vec::new();
         split(&mut members, 0, &centroids, &mut ranges);
+        let at_axis: Vec<_> = mesh
+            .vertices
+            .iter()
+            .map(|v| axis.decompose(&Vector3::from(*v)))
+            .collect();
         let nodes: Vec<Node> = ranges
             .iter()
             .map(|&(range, children)| Node {
                 bound: AxisBound::of(
                     mesh,
                     axis,
+                    &at_axis,
                     &members[range[0] as usize..range[1] as usize],
                     rho,
                 ),
@@ -192,7 +198,10 @@ impl Half {
             .collect();
         let boxes = ranges
             .iter()
-            .map(|&(range, _)| PatchBox::of(mesh, &members[range[0] as usize..range[1] as usize]))
+            .map(|&(range, children)| {
+                let leaf = &members[range[0] as usize..range[1] as usize];
+                children.is_none().then(|| PatchBox::of(mesh, leaf))
+            })
             .collect();
         let (tris, planes) = members.iter().map(|&t| Tri::new(mesh, t as usize)).unzip();
         let mut leaf_of = vec![0; members.len()];
@@ -513,10 +522,9 @@ impl Half {
                 }
                 None => axis_bound(),
             };
-            if lb < limit2 && self.nodes[node as usize].children.is_none() {
-                lb.max(self.boxes[node as usize].lower_bound_squared(centre))
-            } else {
-                lb
+            match &self.boxes[node as usize] {
+                Some(leaf_box) if lb < limit2 => lb.max(leaf_box.lower_bound_squared(centre)),
+                _ => lb,
             }
         };
         let mut limit2 = limit2;
