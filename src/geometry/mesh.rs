@@ -507,12 +507,12 @@ pub fn validate(mesh: &Mesh, expect: Orientation) -> Result<MeshReport, Geometry
     // larger), sorted, so that an edge's uses are one run, in the triangles' order. An error
     // names the edge met first going through the triangles in order: the bad run whose first
     // use comes first.
-    type Use = (u64, u32, bool);
+    type Use = (u64, usize, bool);
     let mut uses: Vec<Use> = Vec::with_capacity(3 * mesh.triangles.len());
     for (t, &[a, b, c]) in mesh.triangles.iter().enumerate() {
         for (k, (p, q)) in [(a, b), (b, c), (c, a)].into_iter().enumerate() {
             let key = (u64::from(p.min(q)) << 32) | u64::from(p.max(q));
-            uses.push((key, (3 * t + k) as u32, p < q));
+            uses.push((key, 3 * t + k, p < q));
         }
     }
     uses.sort_unstable();
@@ -557,7 +557,7 @@ pub fn validate(mesh: &Mesh, expect: Orientation) -> Result<MeshReport, Geometry
     if let Some(run) = non_manifold {
         return Err(GeometryError::NonManifoldEdge {
             edge: ends(run[0].0),
-            triangles: run.iter().map(|u| u.1 as usize / 3).collect(),
+            triangles: run.iter().map(|u| u.1 / 3).collect(),
         });
     }
     if let Some([first, second]) = inconsistent {
@@ -565,8 +565,8 @@ pub fn validate(mesh: &Mesh, expect: Orientation) -> Result<MeshReport, Geometry
         let [lo, hi] = ends(first.0);
         return Err(GeometryError::InconsistentOrientation {
             edge: if first.2 { [lo, hi] } else { [hi, lo] },
-            first: first.1 as usize / 3,
-            second: second.1 as usize / 3,
+            first: first.1 / 3,
+            second: second.1 / 3,
         });
     }
 
@@ -671,14 +671,23 @@ mod tests {
     }
 
     /// A triangle that is wound the wrong way is inconsistent with its neighbour even when the
-    /// expected side cannot tell (here the expected point lies in the plane: cosine 0).
+    /// expected side cannot tell (here the expected point lies in the plane: cosine 0). The
+    /// error names the shared edge as the first triangle traverses it (from vertex 2 to 0, the
+    /// higher index first) and the two triangles in order.
     #[test]
     fn inconsistent_neighbours_are_caught() {
         let mut m = square();
         m.triangles[1] = [0, 3, 2];
         let e = validate(&m, Orientation::TowardsPoint([0.5, 0.5, 0.0])).unwrap_err();
         assert!(
-            matches!(e, GeometryError::InconsistentOrientation { .. }),
+            matches!(
+                e,
+                GeometryError::InconsistentOrientation {
+                    edge: [2, 0],
+                    first: 0,
+                    second: 1
+                }
+            ),
             "{e}"
         );
         let e = validate(&m, ABOVE).unwrap_err();
@@ -686,6 +695,45 @@ mod tests {
             matches!(e, GeometryError::InvertedTriangle { triangle: 1, .. }),
             "{e}"
         );
+    }
+
+    /// An edge shared by three triangles is named with its triangles in order; of two such
+    /// edges, the one the triangles meet first. A generated tube (a cylindrical pocket) has
+    /// two boundary loops, its rims, of one edge a facet each.
+    #[test]
+    fn non_manifold_edges_and_boundary_loops() {
+        // In the plane z = 0, every normal +z (towards ABOVE).
+        let vertices = vec![
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [0.5, 1.0, 0.0],
+            [0.5, -1.0, 0.0],
+            [0.5, 2.0, 0.0],
+            [2.0, 1.0, 0.0],
+            [2.0, -1.0, 0.0],
+            [2.5, 3.0, 0.0],
+        ];
+        // Edge {0, 1} in triangles 1, 2 and 3; edge {1, 5} in triangles 0, 4 and 5.
+        let triangles = vec![
+            [1, 5, 2],
+            [0, 1, 2],
+            [1, 0, 3],
+            [0, 1, 4],
+            [5, 1, 6],
+            [1, 5, 7],
+        ];
+        let m = Mesh::new(vertices, triangles);
+        let e = validate(&m, ABOVE).unwrap_err();
+        assert!(
+            matches!(&e, GeometryError::NonManifoldEdge { edge: [1, 5], triangles }
+                if triangles == &[0, 4, 5]),
+            "{e}"
+        );
+        let tube =
+            crate::geometry::generate::cylindrical_pocket(4e-3, -1e-3, 1e-3, [96, 16]).unwrap();
+        let shape = crate::scenario::PocketShape::Cylindrical;
+        let r = validate(&tube, crate::geometry::generate::pocket_orientation(shape)).unwrap();
+        assert_eq!((r.boundary_edges, r.boundary_loops), (2 * 96, 2));
     }
 
     #[test]

@@ -339,7 +339,13 @@ impl PocketQuery {
         let reach_bound = rho.iter().copied().fold(f64::INFINITY, f64::min);
         let (leading, trailing): (Vec<u32>, Vec<u32>) =
             (0..mesh.triangles.len() as u32).partition(|&t| mesh.centroid(t as usize).y > 0.0);
-        let halves = [leading, trailing].map(|members| Half::new(mesh, &axis, members, &rho));
+        let at_axis: Vec<_> = mesh
+            .vertices
+            .iter()
+            .map(|v| axis.decompose(&Vector3::from(*v)))
+            .collect();
+        let halves =
+            [leading, trailing].map(|members| Half::new(mesh, &axis, &at_axis, members, &rho));
         let normals = (0..mesh.triangles.len()).map(|t| mesh.normal(t)).collect();
         Ok(Self {
             halves,
@@ -418,7 +424,8 @@ impl PocketQuery {
         if memory.clear - moved > ball_radius + self.soft_reach() {
             return Contacts::default();
         }
-        let look = ball_radius * (1.0 + MEMORY_MARGIN);
+        // At least the soft-min's reach, which a ball under 2.4 mm would exceed.
+        let look = (ball_radius * (1.0 + MEMORY_MARGIN)).max(ball_radius + self.soft_reach());
         let near_enough = moved < NEAR_MARGIN && memory.look == look;
         if self.normal == PocketContactNormal::SoftNearest {
             let window = self.soft_reach();
@@ -644,12 +651,14 @@ fn soften(contact: &mut SurfaceContact, centre: &Vector3<f64>, radius: f64, sums
 /// touches nothing, and [`PocketQuery::contacts_remembering`] skips the search (exactly: the
 /// result would be empty). While the ball is within [`NEAR_MARGIN`] of `centre`, each half's
 /// nearest point is among the triangles `near` kept (exactly, by the triangle inequality), and
-/// only those are searched. The default knows nothing.
+/// only those are searched; for the soft-min, every triangle its sums take is in the leaves
+/// `leaves` kept, and only their triangles are measured. The default knows nothing.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct WallMemory {
     centre: [f64; 3],
     clear: f64,
-    /// How far the search looked (the radius and [`MEMORY_MARGIN`]), m.
+    /// How far the search looked (the radius and [`MEMORY_MARGIN`], at least the soft-min's
+    /// reach), m.
     look: f64,
     /// Each half's triangles that hold its nearest point from a centre within [`NEAR_MARGIN`]
     /// of `centre` ([`patch_tree::Half::nearest_keeping`]).

@@ -166,9 +166,16 @@ pub(super) struct Half {
 
 impl Half {
     /// The half of `mesh` made of the triangles `members` (mesh indices; `rho[t]` the exact
-    /// distance of triangle `t` from `axis`, m): its tree, its focal points and every node's
-    /// bounds; empty for no members.
-    pub(super) fn new(mesh: &Mesh, axis: &Axis, mut members: Vec<u32>, rho: &[f64]) -> Self {
+    /// distance of triangle `t` from `axis`, m; `at_axis[v]` vertex `v` decomposed about it,
+    /// [`Axis::decompose`]): its tree, its focal points and every node's bounds; empty for no
+    /// members.
+    pub(super) fn new(
+        mesh: &Mesh,
+        axis: &Axis,
+        at_axis: &[(f64, Vector3<f64>, f64)],
+        mut members: Vec<u32>,
+        rho: &[f64],
+    ) -> Self {
         if members.is_empty() {
             return Self::default();
         }
@@ -177,18 +184,13 @@ impl Half {
             .collect();
         let mut ranges = Vec::new();
         split(&mut members, 0, &centroids, &mut ranges);
-        let at_axis: Vec<_> = mesh
-            .vertices
-            .iter()
-            .map(|v| axis.decompose(&Vector3::from(*v)))
-            .collect();
         let nodes: Vec<Node> = ranges
             .iter()
             .map(|&(range, children)| Node {
                 bound: AxisBound::of(
                     mesh,
                     axis,
-                    &at_axis,
+                    at_axis,
                     &members[range[0] as usize..range[1] as usize],
                     rho,
                 ),
@@ -429,7 +431,12 @@ impl Half {
                 });
             let sums =
                 found.map(|(_, _, nearest)| soft_sums(measured, centre, nearest, length, window));
-            // `soft_sums` left them in the order of their indices, which runs leaf by leaf.
+            if margin == 0.0 {
+                // The plain search: nothing to keep.
+                return ((found, leaves, sums), LeafSet::default());
+            }
+            // Leaf by leaf: in the order of their indices (`soft_sums` sorted them) or, when
+            // nothing was found, in the descent's, each leaf's triangles one after another.
             let hold = found.map_or(max_dist, |(_, _, d)| d.min(max_dist)) + widen;
             let mut set = LeafSet::default();
             set.known = true;
