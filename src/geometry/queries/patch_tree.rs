@@ -431,10 +431,6 @@ impl Half {
                 });
             let sums =
                 found.map(|(_, _, nearest)| soft_sums(measured, centre, nearest, length, window));
-            if margin == 0.0 {
-                // The plain search: nothing to keep.
-                return ((found, leaves, sums), LeafSet::default());
-            }
             // Leaf by leaf: in the order of their indices (`soft_sums` sorted them) or, when
             // nothing was found, in the descent's, each leaf's triangles one after another.
             let hold = found.map_or(max_dist, |(_, _, d)| d.min(max_dist)) + widen;
