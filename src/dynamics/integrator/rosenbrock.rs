@@ -101,11 +101,35 @@ pub struct Jacobian {
     s_lu: Vec<f64>,
     s_pivots: Vec<usize>,
     scale: f64,
-    /// Scratch: one block's values, the border's.
+    /// Scratch: one block's values, the border's (twice).
     scratch: Vec<f64>,
     border_scratch: Vec<f64>,
+    border_sums: Vec<f64>,
     /// `in_structure[i]`: component `i` is in a block or the border.
     in_structure: Vec<bool>,
+}
+
+/// Runs `body` with `m` (a block's size) and `r` (the border's) bound to the sizes the bearing
+/// uses as constants, so that the compiler unrolls the blocks' loops (a body's 9 stiff
+/// components against the ring's border of 6, or 10 with its tilt; the same arithmetic in the
+/// same order), and to their values at run time otherwise.
+macro_rules! with_sizes {
+    ($m:expr, $r:expr, |$mm:ident, $rr:ident| $body:expr) => {
+        match ($m, $r) {
+            (9, 6) => {
+                let ($mm, $rr): (usize, usize) = (9, 6);
+                $body
+            }
+            (9, 10) => {
+                let ($mm, $rr): (usize, usize) = (9, 10);
+                $body
+            }
+            (m, r) => {
+                let ($mm, $rr): (usize, usize) = (m, r);
+                $body
+            }
+        }
+    };
 }
 
 impl Jacobian {
@@ -126,6 +150,7 @@ impl Jacobian {
             scale: 0.0,
             scratch: vec![0.0; longest],
             border_scratch: vec![0.0; r],
+            border_sums: vec![0.0; r],
             in_structure: {
                 let all = || structure.blocks.iter().flatten().chain(&structure.border);
                 let mut v = vec![false; all().max().map_or(0, |m| m + 1)];
@@ -198,62 +223,57 @@ impl Jacobian {
     fn factor(&mut self, s: f64) -> bool {
         self.scale = s;
         let r = self.structure.border.len();
-        for (i, (l, w)) in self.s_lu.iter_mut().zip(&self.r).enumerate() {
-            *l = if i / r == i % r { 1.0 } else { 0.0 } - s * w;
-        }
-        for j in 0..self.structure.blocks.len() {
-            let m = self.structure.blocks[j].len();
-            let a = &mut self.a_lu[j];
-            for (i, (l, w)) in a.iter_mut().zip(&self.b[j]).enumerate() {
-                *l = if i / m == i % m { 1.0 } else { 0.0 } - s * w;
-            }
-            if !lu_factor(a, m, &mut self.a_pivots[j]) {
+        identity_minus(&mut self.s_lu, &self.r, r, s);
+        for (j, comps) in self.structure.blocks.iter().enumerate() {
+            let factored = with_sizes!(comps.len(), r, |m, r| factor_block(
+                Block {
+                    b: &self.b[j],
+                    c: &self.c[j],
+                    d: &self.d[j],
+                    m,
+                    r,
+                },
+                s,
+                &mut self.a_lu[j],
+                &mut self.a_pivots[j],
+                &mut self.z[j],
+                &mut self.s_lu,
+                &mut self.scratch[..m],
+                &mut self.border_scratch,
+            ));
+            if !factored {
                 return false;
-            }
-            // Z_j = A_j^-1 (-s C_j), one border column at a time; S -= (-s D_j) Z_j.
-            let col = &mut self.scratch[..m];
-            for k in 0..r {
-                for (row, v) in col.iter_mut().enumerate() {
-                    *v = -s * self.c[j][row * r + k];
-                }
-                lu_solve(&self.a_lu[j], m, &self.a_pivots[j], col);
-                for (row, v) in col.iter().enumerate() {
-                    self.z[j][row * r + k] = *v;
-                }
-            }
-            for i in 0..r {
-                for k in 0..r {
-                    let dz: f64 = (0..m)
-                        .map(|c| self.d[j][i * m + c] * self.z[j][c * r + k])
-                        .sum();
-                    self.s_lu[i * r + k] += s * dz;
-                }
             }
         }
         r == 0 || lu_factor(&mut self.s_lu, r, &mut self.s_pivots)
     }
 
     /// `out += scale W u` on the structure's components (others untouched).
-    fn add_product(&self, scale: f64, u: &[f64], out: &mut [f64]) {
+    fn add_product(&mut self, scale: f64, u: &[f64], out: &mut [f64]) {
         let st = &self.structure;
         let r = st.border.len();
-        let ur = |k: usize| u[st.border[k]];
-        for (j, comps) in st.blocks.iter().enumerate() {
-            let m = comps.len();
-            for (row, &i) in comps.iter().enumerate() {
-                let own: f64 = (0..m).map(|c| self.b[j][row * m + c] * u[comps[c]]).sum();
-                let border: f64 = (0..r).map(|k| self.c[j][row * r + k] * ur(k)).sum();
-                out[i] += scale * (own + border);
-            }
+        let u_border = &mut self.border_scratch;
+        gather(u_border, u, &st.border);
+        // The border's rows: `R u_r`, then each block's `D_j u_j` added in block order.
+        let border_rows = &mut self.border_sums;
+        for (row, sum) in border_rows.iter_mut().enumerate() {
+            *sum = dot(&self.r[row * r..(row + 1) * r], u_border);
         }
-        for (row, &i) in st.border.iter().enumerate() {
-            let mut sum: f64 = (0..r).map(|k| self.r[row * r + k] * ur(k)).sum();
-            for (j, comps) in st.blocks.iter().enumerate() {
-                let m = comps.len();
-                sum += (0..m)
-                    .map(|c| self.d[j][row * m + c] * u[comps[c]])
-                    .sum::<f64>();
-            }
+        for (j, comps) in st.blocks.iter().enumerate() {
+            with_sizes!(comps.len(), r, |m, r| {
+                let block = Block {
+                    b: &self.b[j],
+                    c: &self.c[j],
+                    d: &self.d[j],
+                    m,
+                    r,
+                };
+                let u_block = &mut self.scratch[..m];
+                gather(u_block, u, comps);
+                block.add_product(scale, u_block, u_border, comps, out, border_rows);
+            });
+        }
+        for (&i, sum) in st.border.iter().zip(border_rows.iter()) {
             out[i] += scale * sum;
         }
     }
@@ -266,34 +286,179 @@ impl Jacobian {
         let r = st.border.len();
         let s = self.scale;
         let xr = &mut self.border_scratch;
-        for (v, &i) in xr.iter_mut().zip(&st.border) {
-            *v = x[i];
-        }
+        gather(xr, x, &st.border);
         for (j, comps) in st.blocks.iter().enumerate() {
-            let m = comps.len();
-            let y = &mut self.scratch[..m];
-            for (v, &i) in y.iter_mut().zip(comps) {
-                *v = x[i];
-            }
-            lu_solve(&self.a_lu[j], m, &self.a_pivots[j], y);
-            for (v, &i) in y.iter().zip(comps) {
-                x[i] = *v;
-            }
-            for (row, v) in xr.iter_mut().enumerate() {
-                *v += s * (0..m).map(|c| self.d[j][row * m + c] * y[c]).sum::<f64>();
-            }
+            with_sizes!(comps.len(), r, |m, r| {
+                let y = &mut self.scratch[..m];
+                gather(y, x, comps);
+                lu_solve_sized(&self.a_lu[j], m, &self.a_pivots[j], y);
+                for (&i, v) in comps.iter().zip(y.iter()) {
+                    x[i] = *v;
+                }
+                let d = &self.d[j][..r * m];
+                for (row, v) in xr.iter_mut().enumerate() {
+                    *v += s * dot(&d[row * m..(row + 1) * m], y);
+                }
+            });
         }
         if r == 0 {
             return;
         }
         lu_solve(&self.s_lu, r, &self.s_pivots, xr);
-        for (v, &i) in xr.iter().zip(&st.border) {
+        for (&i, v) in st.border.iter().zip(xr.iter()) {
             x[i] = *v;
         }
         for (j, comps) in st.blocks.iter().enumerate() {
-            for (row, &i) in comps.iter().enumerate() {
-                x[i] -= (0..r).map(|k| self.z[j][row * r + k] * xr[k]).sum::<f64>();
+            with_sizes!(comps.len(), r, |m, r| {
+                let (z, xr) = (&self.z[j][..m * r], &xr[..r]);
+                for (row, &i) in comps.iter().enumerate() {
+                    x[i] -= dot(&z[row * r..(row + 1) * r], xr);
+                }
+            });
+        }
+    }
+}
+
+/// One block's parts of `W`, row-major: `B_j` (`m x m`), `C_j` (`m x r`), `D_j` (`r x m`).
+struct Block<'a> {
+    b: &'a [f64],
+    c: &'a [f64],
+    d: &'a [f64],
+    m: usize,
+    r: usize,
+}
+
+impl Block<'_> {
+    /// `out_j += scale (B_j u_j + C_j u_r)` and `border_rows += D_j u_j`, `u_j` the block's
+    /// components of `u` (gathered), `u_r` the border's.
+    #[inline(always)]
+    fn add_product(
+        &self,
+        scale: f64,
+        u_block: &[f64],
+        u_border: &[f64],
+        comps: &[usize],
+        out: &mut [f64],
+        border_rows: &mut [f64],
+    ) {
+        let (m, r) = (self.m, self.r);
+        let (b, c, d) = (&self.b[..m * m], &self.c[..m * r], &self.d[..r * m]);
+        let (u_block, u_border) = (&u_block[..m], &u_border[..r]);
+        for (row, &i) in comps.iter().enumerate() {
+            let own = dot(&b[row * m..(row + 1) * m], u_block);
+            let border = dot(&c[row * r..(row + 1) * r], u_border);
+            out[i] += scale * (own + border);
+        }
+        for (row, sum) in border_rows.iter_mut().enumerate() {
+            *sum += dot(&d[row * m..(row + 1) * m], u_block);
+        }
+    }
+}
+
+/// One block's factors: `A_j = I - s B_j` and its LU, `Z_j = A_j^-1 (-s C_j)` (one border
+/// column at a time), and the Schur complement's update `S += s D_j Z_j`. `false` when `A_j` is
+/// singular.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn factor_block(
+    block: Block<'_>,
+    s: f64,
+    a: &mut [f64],
+    pivots: &mut [usize],
+    z: &mut [f64],
+    s_lu: &mut [f64],
+    col: &mut [f64],
+    row_sums: &mut [f64],
+) -> bool {
+    let (m, r) = (block.m, block.r);
+    let (a, z, col) = (&mut a[..m * m], &mut z[..m * r], &mut col[..m]);
+    identity_minus(a, &block.b[..m * m], m, s);
+    if !lu_factor_sized(a, m, pivots) {
+        return false;
+    }
+    if r == 0 {
+        return true;
+    }
+    let c = &block.c[..m * r];
+    for k in 0..r {
+        for (row, v) in col.iter_mut().enumerate() {
+            *v = -s * c[row * r + k];
+        }
+        lu_solve_sized(a, m, pivots, col);
+        for (row, v) in col.iter().enumerate() {
+            z[row * r + k] = *v;
+        }
+    }
+    subtract_border_product(
+        &mut s_lu[..r * r],
+        &block.d[..r * m],
+        z,
+        s,
+        &mut row_sums[..r],
+        m,
+    );
+    true
+}
+
+/// `Σ_c a_c b_c`, summed in `c` order: every product of `W` and its factors is summed so, the
+/// order the results' bits depend on.
+#[inline(always)]
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// `values[k] = x[components[k]]`.
+#[inline(always)]
+fn gather(values: &mut [f64], x: &[f64], components: &[usize]) {
+    for (v, &i) in values.iter_mut().zip(components) {
+        *v = x[i];
+    }
+}
+
+/// `out = I - s w`, both row-major `m x m`.
+#[inline(always)]
+fn identity_minus(out: &mut [f64], w: &[f64], m: usize, s: f64) {
+    for row in 0..m {
+        for col in 0..m {
+            out[row * m + col] = if row == col { 1.0 } else { 0.0 } - s * w[row * m + col];
+        }
+    }
+}
+
+/// The Schur complement's update `S += s D_j Z_j` (`S` being `I - s R - Σ (-s D_j) Z_j`), `D_j`
+/// `r x m` and `Z_j` `m x r` row-major: row `i`'s entries each summed over `c` in order, as a
+/// dot product would, but all `r` of them at once (they share `D_j`'s row), each starting from
+/// its first product as a sum starting from `-0` does. A zero row of `D_j` (a border component
+/// no contact of the block moves: the ring's position and tilt rows) adds nothing, skipped.
+#[inline(always)]
+fn subtract_border_product(
+    s_lu: &mut [f64],
+    d: &[f64],
+    z: &[f64],
+    s: f64,
+    row_sums: &mut [f64],
+    m: usize,
+) {
+    let r = row_sums.len();
+    if m == 0 {
+        return;
+    }
+    for i in 0..r {
+        let d_row = &d[i * m..(i + 1) * m];
+        if d_row.iter().all(|&v| v == 0.0) {
+            continue;
+        }
+        for (sum, &z0) in row_sums.iter_mut().zip(&z[..r]) {
+            *sum = d_row[0] * z0;
+        }
+        for c in 1..m {
+            let (dc, z_row) = (d_row[c], &z[c * r..(c + 1) * r]);
+            for (sum, &zk) in row_sums.iter_mut().zip(z_row) {
+                *sum += dc * zk;
             }
+        }
+        for (entry, sum) in s_lu[i * r..(i + 1) * r].iter_mut().zip(row_sums.iter()) {
+            *entry += s * sum;
         }
     }
 }
@@ -684,10 +849,25 @@ mod arrowhead {
     /// spread over 9 components (two outside the structure), W's entries pseudo-random.
     #[test]
     fn bordered_solve_and_product_equal_the_dense_ones() {
-        let structure = JacobianStructure {
-            blocks: vec![vec![0, 2, 3], vec![5, 6]],
-            border: vec![7, 1],
-        };
+        // Sizes run through the general kernels.
+        bordered_against_dense(
+            JacobianStructure {
+                blocks: vec![vec![0, 2, 3], vec![5, 6]],
+                border: vec![7, 1],
+            },
+            &[],
+        );
+        // The bearing's sizes (the kernels with constant sizes), with border rows no block
+        // touches as the ring's position rows (the Schur update skips them).
+        let blocks = (0..3).map(|j| (j * 9..j * 9 + 9).collect()).collect();
+        let border = (27..33).collect();
+        bordered_against_dense(JacobianStructure { blocks, border }, &[0, 2, 4]);
+    }
+
+    /// `solve` and `add_product` against nalgebra's dense LU and product of the same `W`,
+    /// filled at random but for the border rows `zero_border_rows` of every `D_j` (within
+    /// 1e-12 of the largest component).
+    fn bordered_against_dense(structure: JacobianStructure, zero_border_rows: &[usize]) {
         let mut w = Jacobian::new(structure.clone());
         let mut seed = 12345_u64;
         let mut next = || {
@@ -696,7 +876,14 @@ mod arrowhead {
                 .wrapping_add(1442695040888963407);
             (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
         };
-        let n = 9;
+        let n = structure
+            .blocks
+            .iter()
+            .flatten()
+            .chain(&structure.border)
+            .max()
+            .unwrap()
+            + 1;
         let mut dense = DMatrix::<f64>::zeros(n, n);
         let rb = structure.border.len();
         for (j, comps) in structure.blocks.iter().enumerate() {
@@ -708,7 +895,10 @@ mod arrowhead {
                     dense[(comps[r], comps[c])] = v;
                 }
                 for k in 0..rb {
-                    let (v, u) = (next(), next());
+                    let (v, mut u) = (next(), next());
+                    if zero_border_rows.contains(&k) {
+                        u = 0.0;
+                    }
                     w.block_border(j)[r * rb + k] = v;
                     dense[(comps[r], structure.border[k])] = v;
                     w.border_block(j)[k * m + r] = u;
