@@ -51,9 +51,22 @@ impl Sectors {
         (angle / (2.0 * PI) * self.count() as f64).ceil() as i64
     }
 
-    /// The indices in the sectors `middle + k` (taken modulo the count) for `k` from `-below`
-    /// to `above`, sector by sector in that order, each sector's in the order they were put
-    /// in. A run of more than `count` sectors visits some twice: the callers cap it.
+    /// The sectors `middle + k` (taken modulo the count) for `k` from `-below` to `above`, in
+    /// that order, each its indices in the order they were put in. A run of more than `count`
+    /// sectors visits some twice: the callers cap it.
+    #[inline]
+    pub fn runs_around(
+        &self,
+        middle: i64,
+        below: i64,
+        above: i64,
+    ) -> impl Iterator<Item = &[u32]> + Clone + '_ {
+        let count = self.count() as i64;
+        (-below..=above)
+            .map(move |k| self.members[(middle + k).rem_euclid(count) as usize].as_slice())
+    }
+
+    /// The indices of [`Sectors::runs_around`], one after another.
     #[inline]
     pub fn members_around(
         &self,
@@ -61,12 +74,8 @@ impl Sectors {
         below: i64,
         above: i64,
     ) -> impl Iterator<Item = u32> + Clone + '_ {
-        let count = self.count() as i64;
-        (-below..=above).flat_map(move |k| {
-            self.members[(middle + k).rem_euclid(count) as usize]
-                .iter()
-                .copied()
-        })
+        self.runs_around(middle, below, above)
+            .flat_map(|run| run.iter().copied())
     }
 }
 

@@ -71,13 +71,14 @@ impl GuideFaces {
     /// opposite it if `opposite`: those of the sectors within `half_angle`, widened by
     /// `4 pi / n` (`n` sectors: two either side, for the cage's tilt and the faceting), at most
     /// half a turn and a sector either side (so an arc capped there visits up to three
-    /// sectors twice). Sector by sector from one end of the arc to the other.
+    /// sectors twice). Sector by sector from one end of the arc to the other, each sector's
+    /// faces in a slice (a plain loop over each is cheaper than one iterator over all).
     pub fn near(
         &self,
         direction: &Vector3<f64>,
         opposite: bool,
         half_angle: f64,
-    ) -> impl Iterator<Item = usize> + Clone + '_ {
+    ) -> impl Iterator<Item = &[u32]> + Clone + '_ {
         let sectors = &self.sectors;
         let count = sectors.count() as i64;
         let centre = sectors.of(direction.y, direction.z) as i64;
@@ -85,8 +86,6 @@ impl GuideFaces {
         let span = sectors
             .spanned(half_angle + 4.0 * PI / count as f64)
             .min(count / 2 + 1);
-        sectors
-            .members_around(middle, span, span)
-            .map(|i| i as usize)
+        sectors.runs_around(middle, span, span)
     }
 }

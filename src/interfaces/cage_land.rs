@@ -122,109 +122,116 @@ pub fn contact_by_face(
     // Cage frame to race frame: p_race = to_race_from_cage c + offset.
     let to_race_from_cage = to_race * cage.rotation;
     let offset = to_race * (cage.centre - race.centre);
-    let visit = |f: &mut dyn FnMut(usize, f64)| {
-        for i in candidates.clone() {
-            let p = to_race_from_cage * faces.centroids[i] + offset;
-            if !land
-                .stretches
-                .iter()
-                .any(|[x0, x1]| p.x >= *x0 && p.x <= *x1)
-            {
-                continue;
-            }
-            let rho = (p.y * p.y + p.z * p.z).sqrt();
-            let penetration = if land.inner {
-                land.radius - rho
-            } else {
-                rho - land.radius
-            };
-            if penetration > 0.0 {
-                f(i, penetration);
+    TOUCHING.with_borrow_mut(|touching| {
+        // The touching faces first: their area sets the damping.
+        touching.clear();
+        let mut area = 0.0;
+        let mut max_penetration: f64 = 0.0;
+        for run in candidates {
+            for &i in run {
+                let i = i as usize;
+                let p = to_race_from_cage * faces.centroids[i] + offset;
+                if !land
+                    .stretches
+                    .iter()
+                    .any(|[x0, x1]| p.x >= *x0 && p.x <= *x1)
+                {
+                    continue;
+                }
+                let rho = (p.y * p.y + p.z * p.z).sqrt();
+                let penetration = if land.inner {
+                    land.radius - rho
+                } else {
+                    rho - land.radius
+                };
+                if penetration > 0.0 {
+                    area += faces.areas[i];
+                    max_penetration = max_penetration.max(penetration);
+                    touching.push(Touching {
+                        face: i,
+                        penetration,
+                        point: p,
+                        rho,
+                    });
+                }
             }
         }
-    };
-    // First visit: the area (which sets the damping); the touching faces are kept (up to
-    // `KEPT`, the usual arc holds a few hundred) so that the second needs no search.
-    const KEPT: usize = 512;
-    let mut kept = [(0u32, 0.0f64); KEPT];
-    let mut count = 0usize;
-    let mut area = 0.0;
-    let mut max_penetration: f64 = 0.0;
-    visit(&mut |i, penetration| {
-        area += faces.areas[i];
-        max_penetration = max_penetration.max(penetration);
-        if count < KEPT {
-            kept[count] = (i as u32, penetration);
+        if area <= 0.0 {
+            return LandOutput::default();
         }
-        count += 1;
-    });
-    if area <= 0.0 {
-        return LandOutput::default();
-    }
-    let damping_per_area = winkler::damping_per_area(
-        settings.foundation_modulus,
-        area,
-        settings.damping_ratio,
-        settings.cage_mass,
-    );
-    // Forces in the race frame (one rotation per vector for the whole contact, none per face),
-    // turned into the bearing frame at the end.
-    // The sliding velocity is affine in the point: `v(p) = v0 + w x p`, with the cage's and
-    // the race's motion folded into `v0` and `w` once for the whole contact.
-    let cage_centre_r = offset;
-    let cage_spin_r = to_race * cage.angular_velocity;
-    let race_spin_r = to_race * race.angular_velocity;
-    let w = cage_spin_r - race_spin_r;
-    let v0 = to_race * cage.velocity - cage_spin_r.cross(&cage_centre_r) - to_race * race.velocity;
-    // Moments from `sum p x f`: about the race centre `-sum p x f`, about the cage centre
-    // `sum (p - c) x f = sum p x f - c x sum f`.
-    let (mut force, mut moment_at_race_centre) = (Vector3::zeros(), Vector3::zeros());
-    let mut out = LandOutput {
-        area,
-        max_penetration,
-        ..Default::default()
-    };
-    let mut force_on = |i: usize, penetration: f64| {
-        let face_area = faces.areas[i];
-        let p = to_race_from_cage * faces.centroids[i] + offset;
-        let rho = (p.y * p.y + p.z * p.z).sqrt();
-        // Outward from the race axis through the point.
-        let radial = Vector3::new(0.0, p.y / rho, p.z / rho);
-        let normal_on_cage = if land.inner { radial } else { -radial };
-        let v_rel = v0 + w.cross(&p);
-        let normal_speed = v_rel.dot(&normal_on_cage);
-        let pressure = winkler::pressure(
+        let damping_per_area = winkler::damping_per_area(
             settings.foundation_modulus,
-            penetration,
-            damping_per_area,
-            normal_speed,
+            area,
+            settings.damping_ratio,
+            settings.cage_mass,
         );
-        let normal_force = pressure * face_area;
-        let slip = v_rel - normal_speed * normal_on_cage;
-        let slip_speed = slip.norm();
-        let friction = coulomb(settings.friction_coefficient, normal_force, &slip);
-        let f = normal_force * normal_on_cage + friction;
-        out.load += normal_force;
-        force += f;
-        moment_at_race_centre += p.cross(&f);
-        out.friction_power += -friction.dot(&slip);
-        out.pressure_slip_integral += normal_force * slip_speed;
-        on_face(i, pressure, slip_speed);
-    };
-    if count <= KEPT {
-        for &(i, penetration) in &kept[..count] {
-            force_on(i as usize, penetration);
+        // Forces in the race frame (one rotation per vector for the whole contact, none per
+        // face), turned into the bearing frame at the end.
+        // The sliding velocity is affine in the point: `v(p) = v0 + w x p`, with the cage's and
+        // the race's motion folded into `v0` and `w` once for the whole contact.
+        let cage_centre_r = offset;
+        let cage_spin_r = to_race * cage.angular_velocity;
+        let race_spin_r = to_race * race.angular_velocity;
+        let w = cage_spin_r - race_spin_r;
+        let v0 =
+            to_race * cage.velocity - cage_spin_r.cross(&cage_centre_r) - to_race * race.velocity;
+        // Moments from `sum p x f`: about the race centre `-sum p x f`, about the cage centre
+        // `sum (p - c) x f = sum p x f - c x sum f`.
+        let (mut force, mut moment_at_race_centre) = (Vector3::zeros(), Vector3::zeros());
+        let mut out = LandOutput {
+            area,
+            max_penetration,
+            ..Default::default()
+        };
+        for t in touching.iter() {
+            let (i, p, rho) = (t.face, t.point, t.rho);
+            let face_area = faces.areas[i];
+            // Outward from the race axis through the point.
+            let radial = Vector3::new(0.0, p.y / rho, p.z / rho);
+            let normal_on_cage = if land.inner { radial } else { -radial };
+            let v_rel = v0 + w.cross(&p);
+            let normal_speed = v_rel.dot(&normal_on_cage);
+            let pressure = winkler::pressure(
+                settings.foundation_modulus,
+                t.penetration,
+                damping_per_area,
+                normal_speed,
+            );
+            let normal_force = pressure * face_area;
+            let slip = v_rel - normal_speed * normal_on_cage;
+            let slip_speed = slip.norm();
+            let friction = coulomb(settings.friction_coefficient, normal_force, &slip);
+            let f = normal_force * normal_on_cage + friction;
+            out.load += normal_force;
+            force += f;
+            moment_at_race_centre += p.cross(&f);
+            out.friction_power += -friction.dot(&slip);
+            out.pressure_slip_integral += normal_force * slip_speed;
+            on_face(i, pressure, slip_speed);
         }
-    } else {
-        visit(&mut force_on);
-    }
-    let moment_cage = moment_at_race_centre - cage_centre_r.cross(&force);
-    let moment_race = -moment_at_race_centre;
-    out.force_on_cage = race.rotation * force;
-    out.force_on_race = -out.force_on_cage;
-    out.moment_on_cage = race.rotation * moment_cage;
-    out.moment_on_race = race.rotation * moment_race;
-    out
+        let moment_cage = moment_at_race_centre - cage_centre_r.cross(&force);
+        let moment_race = -moment_at_race_centre;
+        out.force_on_cage = race.rotation * force;
+        out.force_on_race = -out.force_on_cage;
+        out.moment_on_cage = race.rotation * moment_cage;
+        out.moment_on_race = race.rotation * moment_race;
+        out
+    })
+}
+
+/// A face found touching the land: its index, penetration (m), centroid in the race frame and
+/// distance from the race axis (m), kept from the search for the forces.
+struct Touching {
+    face: usize,
+    penetration: f64,
+    point: Vector3<f64>,
+    rho: f64,
+}
+
+thread_local! {
+    /// The touching faces of the contact being evaluated, per thread (the contact tasks run on
+    /// two): reused, so no allocation once grown to the arc's few hundred faces.
+    static TOUCHING: std::cell::RefCell<Vec<Touching>> = const { std::cell::RefCell::new(Vec::new()) };
 }
 
 #[cfg(test)]
