@@ -60,6 +60,8 @@ pub struct WearMapSink {
     last_spots: Vec<[Spot; 2]>,
     last_spot_count: Vec<u8>,
     last_land_faces: Vec<(u32, f64, f64)>,
+    /// Scratch: the faces a spot's ellipse covers, with their weights.
+    covered: Vec<(u32, f64)>,
     map: WearMap,
 }
 
@@ -104,6 +106,7 @@ impl WearMapSink {
             last_spots: vec![[Spot::default(); 2]; pockets],
             last_spot_count: vec![0; pockets],
             last_land_faces: Vec::new(),
+            covered: Vec::new(),
             map: WearMap {
                 time: 0.0,
                 pockets: pocket_meshes
@@ -133,7 +136,8 @@ impl WearMapSink {
         if count == 0 || total_load <= 0.0 || volume == 0.0 {
             return;
         }
-        for spot in self.last_spots[j][..count].to_vec() {
+        let spots = self.last_spots[j];
+        for spot in &spots[..count] {
             let share = volume * spot.load / total_load;
             let centre = Vector3::from(spot.point);
             let normal = Vector3::from(spot.normal);
@@ -164,20 +168,21 @@ impl WearMapSink {
             let reach = sectors.spanned(a.max(b) / radius) + 1;
             let middle = sectors.of(centre.x, centre.y) as i64;
             let (centroids, areas) = (&self.pocket_centroids[j], &self.pocket_areas[j]);
-            let nearby: Vec<u32> = sectors
-                .members_around(middle, reach, reach.min(sectors.count() as i64 / 2))
-                .collect();
-            let weight_sum: f64 = nearby
-                .iter()
-                .map(|&i| weight(&centroids[i as usize]) * areas[i as usize])
-                .sum();
+            // The faces the ellipse covers (weight > 0), once; the faces it misses add
+            // nothing to the sum.
+            self.covered.clear();
+            let mut weight_sum = 0.0;
+            for i in sectors.members_around(middle, reach, reach.min(sectors.count() as i64 / 2)) {
+                let w = weight(&centroids[i as usize]);
+                if w > 0.0 {
+                    weight_sum += w * areas[i as usize];
+                    self.covered.push((i, w));
+                }
+            }
             let depths = &mut self.map.pockets[j];
             if weight_sum > 0.0 {
-                for &i in &nearby {
-                    let w = weight(&centroids[i as usize]);
-                    if w > 0.0 {
-                        depths[i as usize] += share * w / weight_sum;
-                    }
+                for &(i, w) in &self.covered {
+                    depths[i as usize] += share * w / weight_sum;
                 }
             } else {
                 let i = spot.triangle as usize;
