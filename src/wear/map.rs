@@ -131,13 +131,13 @@ impl WearMapSink {
     /// reached only by such steps can end slightly negative (removal then moves its vertices
     /// out by that much; the depth criteria read the largest depth).
     fn spread_pocket(&mut self, j: usize, volume: f64) {
-        let count = self.last_spot_count[j] as usize;
-        let total_load: f64 = self.last_spots[j][..count].iter().map(|s| s.load).sum();
-        if count == 0 || total_load <= 0.0 || volume == 0.0 {
+        let spots = self.last_spots[j];
+        let spots = &spots[..self.last_spot_count[j] as usize];
+        let total_load: f64 = spots.iter().map(|s| s.load).sum();
+        if spots.is_empty() || total_load <= 0.0 || volume == 0.0 {
             return;
         }
-        let spots = self.last_spots[j];
-        for spot in &spots[..count] {
+        for spot in spots {
             let share = volume * spot.load / total_load;
             let centre = Vector3::from(spot.point);
             let normal = Vector3::from(spot.normal);

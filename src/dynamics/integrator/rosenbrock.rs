@@ -440,9 +440,6 @@ fn subtract_border_product(
     m: usize,
 ) {
     let r = row_sums.len();
-    if m == 0 {
-        return;
-    }
     for i in 0..r {
         let d_row = &d[i * m..(i + 1) * m];
         if d_row.iter().all(|&v| v == 0.0) {
