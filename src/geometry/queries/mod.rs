@@ -127,20 +127,27 @@
 //! `radius + distance` while that distance is below the radius, and not seen beyond.
 //!
 //! **Memory.** The fast loop queries the same ball again and again from centres micrometres
-//! apart (a step's stages, the Jacobian's differences). [`WallMemory`] keeps what the last
-//! search learnt: how clear of every wall the ball was (while it cannot have reached one, no
-//! search), and each half's triangles within twice [`NEAR_MARGIN`] of its nearest distance
-//! (while the ball stays within the margin, only those are searched, and by the triangle
-//! inequality they hold the nearest point; two triangles as near share the point, an edge or
-//! a vertex, and both searches report the one of lower index). For the soft-min it keeps
+//! apart (a step's stages, the Jacobian's differences; from one step to the next a ball
+//! rattling in a worn pocket moves 4 to 30 um). [`WallMemory`] keeps what the last searches
+//! learnt: how clear of every wall the ball was (while it cannot have reached one, no search)
+//! and, for each half on its own ([`HalfMemory`]), how clear of it the ball was (a half it
+//! cannot reach is passed over) and its triangles within twice [`NEAR_MARGIN`] of its nearest
+//! distance, with the distance `reach` every other triangle of the half is at least. The
+//! distance to a set is 1-Lipschitz, so from a centre moved by `d` every other triangle is at
+//! least `reach - d` away, and where that exceeds the nearest distance among the kept
+//! triangles they hold the nearest point (two triangles as near share the point, an edge or
+//! a vertex, and both searches report the one of lower index): always while the ball stays
+//! within the margin, and beyond it where the test after searching them shows it, mostly when
+//! the ball moves towards the wall (tried up to [`MEMORY_MOVE`]). For the soft-min it keeps
 //! the leaves holding every triangle within its window and twice the margin of the nearest
-//! distance, which by the same inequality hold every triangle the soft-min sums from a centre
-//! within the margin; those leaves are searched triangle by triangle, no bound computed, and
-//! the sums taken in the same (index) order. Both give the plain query's result bit for bit.
-//! In worn pockets, where a ball sits within micrometres of tens of leaves, three in four
-//! touching calls are answered from a handful of kept triangles; with the soft-min, from the
-//! kept leaves (the pocket queries' instructions -37 % with every pocket worn, -19 % new;
-//! callgrind, 12 revolutions, fast path).
+//! distance, and the test asks for the window too: then those leaves hold every triangle the
+//! soft-min sums; they are searched triangle by triangle, no bound computed, and the sums
+//! taken in the same (index) order. Both give the plain query's result bit for bit.
+//! Measured on the fast path (callgrind, 12 revolutions, one thread): the test beyond the
+//! margin and the halves remembered apart take the loop's instructions with every pocket worn
+//! from 2.77 to 2.64 billion (new pockets 2.08 and 2.09), the pocket queries' by 10 %; the
+//! soft-min's sums sorting only their window's triangles, by a key of 8 bytes, to 2.59 (new
+//! 2.09).
 
 use super::GeometryError;
 use super::mesh::Mesh;
@@ -407,10 +414,10 @@ impl PocketQuery {
     }
 
     /// As [`PocketQuery::contacts`], for the same ball again: `memory` holds what the last
-    /// search learnt ([`WallMemory`]). The search is skipped while the ball cannot have
+    /// searches learnt ([`WallMemory`]). The search is skipped while the ball cannot have
     /// reached a wall since, and each half's nearest point is sought among the few triangles
-    /// (or, for the soft-min, the few leaves) that can hold it while the ball is within
-    /// [`NEAR_MARGIN`] of where it was searched.
+    /// (or, for the soft-min, the few leaves) its last search kept while they answer for the
+    /// ball's new centre ([`NEAR_MARGIN`], [`MEMORY_MOVE`]).
     /// The result is the same as [`PocketQuery::contacts`]'.
     pub fn contacts_remembering(
         &self,
@@ -426,20 +433,40 @@ impl PocketQuery {
         }
         // At least the soft-min's reach, which a ball under 2.4 mm would exceed.
         let look = (ball_radius * (1.0 + MEMORY_MARGIN)).max(ball_radius + self.soft_reach());
-        let near_enough = moved < NEAR_MARGIN && memory.look == look;
-        if self.normal == PocketContactNormal::SoftNearest {
-            let window = self.soft_reach();
-            if near_enough && memory.leaves.iter().all(|l| l.is_known()) {
-                let leaves = &memory.leaves;
-                return self
-                    .search_with(ball_centre, ball_radius, look, |h, c| {
-                        self.halves[h].nearest_soft_among(&leaves[h], c, look, SOFT_LENGTH, window)
-                    })
-                    .0;
+        let same_look = memory.look == look;
+        let window = self.soft_reach();
+        let soft = self.normal == PocketContactNormal::SoftNearest;
+        let halves = &mut memory.halves;
+        // The smallest of the bounds on the distance to the halves passed over (below).
+        let mut passed_clear = f64::INFINITY;
+        let (out, clear) = self.search_with(ball_centre, ball_radius, look, |h, c| {
+            let kept = &mut halves[h];
+            let half = &self.halves[h];
+            let moved = (c - Vector3::from(kept.centre)).norm();
+            // A half the ball cannot reach is passed over as its search would find no contact
+            // in it (nothing, or nothing within the radius and the soft-min's reach).
+            if same_look && kept.clear - moved > ball_radius + window {
+                passed_clear = passed_clear.min(kept.clear - moved);
+                return (None, 0, None);
             }
-            let mut leaves = [LeafSet::default(); 2];
-            let (out, clear) = self.search_with(ball_centre, ball_radius, look, |h, c| {
-                let (search, set) = self.halves[h].nearest_soft_keeping(
+            if same_look && moved < MEMORY_MOVE {
+                // The kept triangles' answer, if they pass their test (`Kept::answers`).
+                let nearest = |search: &HalfSearch| search.0.map_or(look, |(_, _, d)| d.min(look));
+                if soft && kept.leaves.is_known() {
+                    let search =
+                        half.nearest_soft_among(&kept.leaves, c, look, SOFT_LENGTH, window);
+                    if kept.leaves.answers(moved, nearest(&search), window) {
+                        return search;
+                    }
+                } else if !soft && kept.near.is_known() {
+                    let search = (half.nearest_among(&kept.near, c, look), 1, None);
+                    if kept.near.answers(moved, nearest(&search), 0.0) {
+                        return search;
+                    }
+                }
+            }
+            let (search, near, leaves) = if soft {
+                let (search, leaves) = half.nearest_soft_keeping(
                     &self.axis,
                     c,
                     look,
@@ -447,40 +474,23 @@ impl PocketQuery {
                     window,
                     NEAR_MARGIN,
                 );
-                leaves[h] = set;
-                search
-            });
-            *memory = WallMemory {
-                centre: ball_centre,
-                clear,
-                look,
-                near: [NearSet::default(); 2],
+                (search, NearSet::default(), leaves)
+            } else {
+                let (found, searched, near) =
+                    half.nearest_keeping(&self.axis, c, look, NEAR_MARGIN);
+                ((found, searched, None), near, LeafSet::default())
+            };
+            *kept = HalfMemory {
+                centre: (*c).into(),
+                clear: search.0.map_or(look, |(_, _, d)| d.min(look)),
+                near,
                 leaves,
             };
-            return out;
-        }
-        if near_enough && memory.near.iter().all(|n| n.is_known()) {
-            let near = &memory.near;
-            return self
-                .search_with(ball_centre, ball_radius, look, |h, c| {
-                    (self.halves[h].nearest_among(&near[h], c, look), 1, None)
-                })
-                .0;
-        }
-        let mut near = [NearSet::default(); 2];
-        let (out, clear) = self.search_with(ball_centre, ball_radius, look, |h, c| {
-            let (found, leaves, set) =
-                self.halves[h].nearest_keeping(&self.axis, c, look, NEAR_MARGIN);
-            near[h] = set;
-            (found, leaves, None)
+            search
         });
-        *memory = WallMemory {
-            centre: ball_centre,
-            clear,
-            look,
-            near,
-            leaves: [LeafSet::default(); 2],
-        };
+        memory.centre = ball_centre;
+        memory.clear = clear.min(passed_clear);
+        memory.look = look;
         out
     }
 
@@ -645,28 +655,38 @@ fn soften(contact: &mut SurfaceContact, centre: &Vector3<f64>, radius: f64, sums
 }
 
 /// What a query learnt of the walls around a ball centre, for the next query of the same ball:
-/// every wall point is at least `clear` from `centre` (pocket frame, m). The distance to a set
-/// changes no faster than the point moves (it is 1-Lipschitz), so from a centre moved by `d`
-/// every wall point is at least `clear - d` away; while that exceeds the ball radius the ball
-/// touches nothing, and [`PocketQuery::contacts_remembering`] skips the search (exactly: the
-/// result would be empty). While the ball is within [`NEAR_MARGIN`] of `centre`, each half's
-/// nearest point is among the triangles `near` kept (exactly, by the triangle inequality), and
-/// only those are searched; for the soft-min, every triangle its sums take is in the leaves
-/// `leaves` kept, and only their triangles are measured. The default knows nothing.
+/// every wall point is at least `clear` from `centre` (pocket frame, m; both from the last
+/// query that did not skip its search). The distance to a set changes no faster than the
+/// point moves (it is 1-Lipschitz), so from a centre moved by `d` every wall point is at least
+/// `clear - d` away; while that exceeds the ball radius the ball touches nothing, and
+/// [`PocketQuery::contacts_remembering`] skips the search (exactly: the result would be
+/// empty). And what each half's last search of its tree kept ([`HalfMemory`]). The default
+/// knows nothing.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct WallMemory {
     centre: [f64; 3],
     clear: f64,
-    /// How far the search looked (the radius and [`MEMORY_MARGIN`], at least the soft-min's
+    /// How far the searches looked (the radius and [`MEMORY_MARGIN`], at least the soft-min's
     /// reach), m.
     look: f64,
-    /// Each half's triangles that hold its nearest point from a centre within [`NEAR_MARGIN`]
-    /// of `centre` ([`patch_tree::Half::nearest_keeping`]).
-    near: [NearSet; 2],
-    /// For the soft-min normal, each half's leaves that hold every triangle its sums take
-    /// from a centre within [`NEAR_MARGIN`] of `centre`
-    /// ([`patch_tree::Half::nearest_soft_keeping`]).
-    leaves: [LeafSet; 2],
+    halves: [HalfMemory; 2],
+}
+
+/// What a half's last search of its tree kept, from the ball centre `centre` (pocket frame,
+/// m): the triangles that hold its nearest point from a centre within [`NEAR_MARGIN`] of it
+/// (`near`, [`patch_tree::Half::nearest_keeping`]) or, for the soft-min normal, the leaves
+/// that hold every triangle its sums take from there (`leaves`,
+/// [`patch_tree::Half::nearest_soft_keeping`]), each with the distance every other triangle is
+/// at least. Only those are searched while they answer for the new centre (exactly, by the
+/// triangle inequality: `patch_tree::Kept::answers`): always within the margin, and beyond it
+/// (up to [`MEMORY_MOVE`]) where the test shows it, mostly towards the wall.
+#[derive(Debug, Clone, Copy, Default)]
+struct HalfMemory {
+    centre: [f64; 3],
+    /// Every triangle of the half is at least this far from `centre`, m.
+    clear: f64,
+    near: NearSet,
+    leaves: LeafSet,
 }
 
 /// How far a ball may move from where its pocket was last searched and still have its nearest
@@ -678,6 +698,15 @@ pub struct WallMemory {
 /// The soft-min's kept leaves, the same pockets without the bore (12 revolutions, callgrind):
 /// 0.5, 1, 2 and 4 um take 4.64, 4.50, 4.63 and 5.30 billion instructions.
 pub const NEAR_MARGIN: f64 = 1e-6;
+
+/// How far a ball may move from where a half was last searched and still be tried among the
+/// triangles that search kept, m ([`HalfMemory`]): beyond [`NEAR_MARGIN`] the kept triangles
+/// answer only if they pass their test, and a failed try costs a search of them on top of the
+/// tree's. Measured (12 revolutions, callgrind, the loop's instructions): 2 um takes every
+/// pocket worn from 2.77 to 2.64 billion and new pockets from 2.08 to 2.09; 4 um to 2.64 and
+/// 2.15, as beyond about 2.5 um more tries fail than pass (the 0.5 um bins of a worn run:
+/// 1 to 1.5 um, 1818 pass and 92 fail; 2 to 2.5 um, 120 and 116; 3.5 to 4 um, 55 and 214).
+pub const MEMORY_MOVE: f64 = 2e-6;
 
 /// The soft-min's length `e` for [`PocketContactNormal::SoftNearest`], m (the
 /// [module docs](self), "Contact normal"). The depth is at most `e ln(n)` deeper than the
@@ -777,12 +806,15 @@ mod tests {
     }
 
     /// A remembering query gives exactly what a plain one does, call by call, along random
-    /// walks of ball centres (steps of about a micrometre, as between right-hand sides) in the
-    /// new and the scarred pockets, into and out of contact, with each contact normal: the
-    /// same points, normals, penetrations, depth gradients and triangles, bit for bit. On the
-    /// way it skips searches (the ball clear of the walls; at least 2000 of the 20000 calls)
-    /// and answers more than half of the touching calls from the triangles (or, for the
-    /// soft-min, the leaves) the last search kept ([`NEAR_MARGIN`]; measured 67 to 70 %).
+    /// walks of ball centres in the new and the scarred pockets, into and out of contact, with
+    /// each contact normal: the same points, normals, penetrations, depth gradients and
+    /// triangles, bit for bit. The walks' steps are about a micrometre (as between a step's
+    /// right-hand sides) and about three (as between steps, which [`NEAR_MARGIN`] does not
+    /// cover and the kept triangles' test must judge). On the way it skips searches (the ball
+    /// clear of the walls; at least 2000 of the 20000 calls) and answers touching calls from
+    /// the triangles (or, for the soft-min, the leaves) the last searches kept without
+    /// searching a tree: more than 70 % of them at the short steps (measured 78 to 80 %), more
+    /// than 45 % at the long ones (53 to 54 %; within the margin alone about 15 % would be).
     #[test]
     fn remembering_query_equals_plain_query() {
         let mut rng = Lcg(99);
@@ -801,49 +833,52 @@ mod tests {
                 let q = PocketQuery::new(mesh, PocketAxis::for_shape(PocketShape::Cylindrical))
                     .unwrap()
                     .with_normal(normal);
-                let mut memory = WallMemory::default();
-                let (mut skipped, mut kept, mut touching) = (0, 0, 0);
-                let mut c = Vector3::zeros();
-                for step in 0..20_000 {
-                    // From the axis towards the leading wall (+v, where the scars are) until
-                    // the ball presses into it, and back; restarted at another axial place.
-                    if step % 1000 == 0 {
-                        c = Vector3::new(0.0, 0.0, W_MIN + (W_MAX - W_MIN) * rng.uniform());
-                    }
-                    let drift = if step % 1000 < 500 { 0.3e-6 } else { -0.3e-6 };
-                    let d = Vector3::new(rng.uniform(), rng.uniform(), rng.uniform())
-                        - Vector3::repeat(0.5);
-                    c += d * 1e-6 + Vector3::new(0.0, drift, 0.0);
-                    let plain = q.contacts(c.into(), RB);
-                    let before = memory;
-                    let remembered = q.contacts_remembering(&mut memory, c.into(), RB);
-                    if before.clear > 0.0 && memory.centre == before.centre {
-                        if remembered.is_empty() {
+                for (walk_step, share) in [(1e-6, 0.7), (3e-6, 0.45)] {
+                    let mut memory = WallMemory::default();
+                    let (mut skipped, mut kept, mut touching) = (0, 0, 0);
+                    let mut c = Vector3::zeros();
+                    for step in 0..20_000 {
+                        // From the axis towards the leading wall (+v, where the scars are)
+                        // until the ball presses into it, and back; restarted at another
+                        // axial place.
+                        if step % 1000 == 0 {
+                            c = Vector3::new(0.0, 0.0, W_MIN + (W_MAX - W_MIN) * rng.uniform());
+                        }
+                        let drift = if step % 1000 < 500 { 0.3e-6 } else { -0.3e-6 };
+                        let d = Vector3::new(rng.uniform(), rng.uniform(), rng.uniform())
+                            - Vector3::repeat(0.5);
+                        c += d * walk_step + Vector3::new(0.0, drift, 0.0);
+                        let plain = q.contacts(c.into(), RB);
+                        let before = memory;
+                        let remembered = q.contacts_remembering(&mut memory, c.into(), RB);
+                        let searched_a_tree =
+                            (0..2).any(|h| memory.halves[h].centre != before.halves[h].centre);
+                        if memory.centre == before.centre {
                             skipped += 1;
-                        } else {
+                        } else if !searched_a_tree && !remembered.is_empty() {
                             kept += 1;
                         }
+                        touching += usize::from(!plain.is_empty());
+                        assert_eq!(plain.len(), remembered.len(), "step {step}");
+                        for (a, b) in plain.iter().zip(remembered.iter()) {
+                            assert_eq!(a.point, b.point);
+                            assert_eq!(a.normal, b.normal);
+                            assert_eq!(a.penetration, b.penetration);
+                            assert_eq!(a.depth_gradient, b.depth_gradient);
+                            assert_eq!(a.triangle, b.triangle);
+                        }
                     }
-                    touching += usize::from(!plain.is_empty());
-                    assert_eq!(plain.len(), remembered.len(), "step {step}");
-                    for (a, b) in plain.iter().zip(remembered.iter()) {
-                        assert_eq!(a.point, b.point);
-                        assert_eq!(a.normal, b.normal);
-                        assert_eq!(a.penetration, b.penetration);
-                        assert_eq!(a.depth_gradient, b.depth_gradient);
-                        assert_eq!(a.triangle, b.triangle);
-                    }
+                    eprintln!(
+                        "{normal:?}, steps {walk_step:e} m: {skipped} of 20000 searches \
+                         skipped, {kept} answered from kept triangles, {touching} calls touching"
+                    );
+                    assert!(skipped > 2000, "{skipped} searches skipped");
+                    assert!(
+                        kept as f64 > share * touching as f64,
+                        "{kept} of {touching} touching calls answered from kept triangles"
+                    );
+                    assert!(touching > 100, "{touching} calls touching");
                 }
-                eprintln!(
-                    "{normal:?}: {skipped} of 20000 searches skipped, {kept} answered from kept \
-                     triangles, {touching} calls touching"
-                );
-                assert!(skipped > 2000, "{skipped} searches skipped");
-                assert!(
-                    2 * kept > touching,
-                    "{kept} of {touching} touching calls answered from kept triangles"
-                );
-                assert!(touching > 100, "{touching} calls touching");
             }
         }
     }

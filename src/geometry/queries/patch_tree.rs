@@ -27,13 +27,19 @@ pub const NEAR_CAPACITY: usize = 48;
 /// Most leaves a [`LeafSet`] holds.
 pub const LEAF_CAPACITY: usize = 32;
 
+/// Room the test of [`Kept::answers`] leaves for rounding, m: the distances it compares (a
+/// few millimetres) are computed to about 1e-18 m.
+const ANSWER_SLACK: f64 = 1e-12;
+
 /// At most `N` indices of a half (triangles or nodes) kept by a search for the next query of
-/// the same ball; not `known` when more were needed. The default knows nothing.
+/// the same ball, and `reach`: every triangle of the half not among them is at least that far
+/// from the centre searched. Not `known` when more were needed. The default knows nothing.
 #[derive(Debug, Clone, Copy)]
 pub(super) struct Kept<const N: usize> {
     known: bool,
     len: u8,
     items: [u32; N],
+    reach: f64,
 }
 
 impl<const N: usize> Default for Kept<N> {
@@ -42,6 +48,7 @@ impl<const N: usize> Default for Kept<N> {
             known: false,
             len: 0,
             items: [0; N],
+            reach: 0.0,
         }
     }
 }
@@ -49,6 +56,17 @@ impl<const N: usize> Default for Kept<N> {
 impl<const N: usize> Kept<N> {
     pub(super) fn is_known(&self) -> bool {
         self.known
+    }
+
+    /// Whether the search among the kept triangles from a centre `moved` from the one
+    /// searched, which found the nearest distance `nearest` there (or the search's limit if
+    /// it found none), is the whole half's: every other triangle is at least `reach - moved`
+    /// from it (the distance to a set is 1-Lipschitz), so, if that exceeds `nearest +
+    /// window`, none is as near (the nearest point's) or within the soft-min's window of it.
+    /// Kept within twice the margin of the searched centre's nearest distance, the triangles
+    /// answer so for any move below the margin; towards the wall, for longer moves.
+    pub(super) fn answers(&self, moved: f64, nearest: f64, window: f64) -> bool {
+        self.known && self.reach - moved > nearest + window + ANSWER_SLACK
     }
 
     fn items(&self) -> &[u32] {
@@ -79,10 +97,19 @@ pub(super) type LeafSet = Kept<LEAF_CAPACITY>;
 /// the centre and its nearest point.
 type Measured = (u32, f64, Vector3<f64>);
 
+/// The triangles a soft-min search measured, in the order measured (a leaf's one after
+/// another), and the order of those its sums take, by their indices ([`soft_sums`]).
+#[derive(Debug, Default)]
+struct MeasuredSet {
+    items: Vec<Measured>,
+    /// `index << 32 | position in items`: sorted, the window's in the order of their indices.
+    order: Vec<u64>,
+}
+
 thread_local! {
-    /// The triangles a soft-min search measured within its window, reused call after call on
-    /// each thread (no allocation once it has grown to the largest window).
-    static MEASURED: std::cell::RefCell<Vec<Measured>> = const { std::cell::RefCell::new(Vec::new()) };
+    /// Each thread's [`MeasuredSet`], reused call after call (no allocation once it has grown
+    /// to the largest window).
+    static MEASURED: std::cell::RefCell<MeasuredSet> = std::cell::RefCell::new(MeasuredSet::default());
 }
 
 /// The soft-min distance of a ball centre `c` to a set of triangles, by its sums about the
@@ -315,6 +342,7 @@ impl Half {
                 }
             }
             set.known = true;
+            set.reach = reach;
         }
         (found, leaves, set)
     }
@@ -423,20 +451,20 @@ impl Half {
         margin: f64,
     ) -> (HalfSearch, LeafSet) {
         MEASURED.with_borrow_mut(|measured| {
-            measured.clear();
+            measured.items.clear();
             let widen = window + 2.0 * margin;
             let (found, leaves) =
                 self.nearest_widened(axis, centre, max_dist, widen, |i, d2, p| {
-                    measured.push((i, d2, *p))
+                    measured.items.push((i, d2, *p))
                 });
             let sums =
                 found.map(|(_, _, nearest)| soft_sums(measured, centre, nearest, length, window));
-            // Leaf by leaf: in the order of their indices (`soft_sums` sorted them) or, when
-            // nothing was found, in the descent's, each leaf's triangles one after another.
+            // Leaf by leaf, in the descent's order: each leaf's triangles one after another.
             let hold = found.map_or(max_dist, |(_, _, d)| d.min(max_dist)) + widen;
             let mut set = LeafSet::default();
             set.known = true;
-            for &(i, _, _) in measured.iter().filter(|m| m.1 < hold * hold) {
+            set.reach = hold;
+            for &(i, _, _) in measured.items.iter().filter(|m| m.1 < hold * hold) {
                 let leaf = self.leaf_of[i as usize];
                 if set.items().last() != Some(&leaf) && !set.push(leaf) {
                     set = LeafSet::default();
@@ -461,9 +489,9 @@ impl Half {
         window: f64,
     ) -> HalfSearch {
         MEASURED.with_borrow_mut(|measured| {
-            measured.clear();
+            measured.items.clear();
             let mut best = Best::within(max_dist, window);
-            let mut keep = |i, d2, p: &Vector3<f64>| measured.push((i, d2, *p));
+            let mut keep = |i, d2, p: &Vector3<f64>| measured.items.push((i, d2, *p));
             for &leaf in set.items() {
                 let [first, end] = self.nodes[leaf as usize].range;
                 for i in first..end {
@@ -648,20 +676,28 @@ impl Best {
 
 /// The soft-min sums ([`SoftSums`], the [module docs](super), "Contact normal") about the
 /// nearest distance `nearest` from `centre`: over every triangle `i` of `measured` closer than
-/// `nearest + window`, in the order of their indices (`measured` is left sorted), its distance
-/// `d_i`, nearest point `p_i`, the weight `w_i = exp(-(d_i - nearest) / length)`, summed, and
-/// `w_i (centre - p_i) / d_i` (the gradient of `d_i`), summed.
+/// `nearest + window`, in the order of their indices, its distance `d_i`, nearest point `p_i`,
+/// the weight `w_i = exp(-(d_i - nearest) / length)`, summed, and `w_i (centre - p_i) / d_i`
+/// (the gradient of `d_i`), summed.
 fn soft_sums(
-    measured: &mut [Measured],
+    measured: &mut MeasuredSet,
     centre: &Vector3<f64>,
     nearest: f64,
     length: f64,
     window: f64,
 ) -> SoftSums {
-    measured.sort_unstable_by_key(|m| m.0);
     let reach = nearest + window;
+    let MeasuredSet { items, order } = measured;
+    order.clear();
+    for (k, m) in items.iter().enumerate() {
+        if m.1 < reach * reach {
+            order.push(u64::from(m.0) << 32 | k as u64);
+        }
+    }
+    order.sort_unstable();
     let mut sums = SoftSums::about(nearest);
-    for (_, d2, point) in measured.iter().filter(|m| m.1 < reach * reach) {
+    for &key in order.iter() {
+        let (_, d2, point) = &items[key as u32 as usize];
         sums.add(centre, d2.sqrt(), point, length);
     }
     sums
