@@ -157,7 +157,9 @@ impl ContactTasks {
     /// Evaluates every task at `state` (its time and balls) and `motions`, with the helper's help when there is
     /// one, and hands the results over: each ball's contacts into `contacts`, the land's
     /// touching faces into `faces`; returns the land's output, or the failure of the
-    /// lowest-numbered failing ball.
+    /// lowest-numbered failing ball. `alongside` runs on this thread once the tasks are
+    /// posted, before it takes its own share of them.
+    #[allow(clippy::too_many_arguments)]
     pub(super) fn evaluate(
         &self,
         p: &Params,
@@ -166,9 +168,10 @@ impl ContactTasks {
         helper: Option<&Helper>,
         contacts: &mut [BallContacts],
         faces: &mut Vec<(u32, f64, f64)>,
+        alongside: &mut dyn FnMut(),
     ) -> Result<LandOutput, RhsError> {
         lock_write(&self.input).set(Work::Contacts, state, motions);
-        self.dispatch(p, helper);
+        self.dispatch(p, helper, alongside);
         for (out, slot) in contacts.iter_mut().zip(&self.balls) {
             let slot = lock(slot);
             if let Some(e) = &slot.error {
@@ -205,15 +208,17 @@ impl ContactTasks {
             input.ring_moves = ring_moves(p, &state.inner_ring);
             input.cage = Some(state.cage.clone());
         }
-        self.dispatch(p, helper);
+        self.dispatch(p, helper, &mut || {});
         let balls = self.balls.iter().map(|slot| lock(slot).jacobian);
         assemble(p, balls, &lock(&self.land).cage_block, w);
     }
 
     /// Runs every task of the input just written: on this thread alone, or posted, taken in
-    /// turn with the helper, and waited for.
-    fn dispatch(&self, p: &Params, helper: Option<&Helper>) {
+    /// turn with the helper, and waited for; and `alongside` on this thread, first or (with
+    /// the helper) once the tasks are posted.
+    fn dispatch(&self, p: &Params, helper: Option<&Helper>, alongside: &mut dyn FnMut()) {
         let Some(helper) = helper else {
+            alongside();
             (0..self.count()).for_each(|i| self.run(p, i));
             return;
         };
@@ -224,6 +229,7 @@ impl ContactTasks {
         if self.parked.load(Ordering::SeqCst) {
             helper.thread.unpark();
         }
+        alongside();
         self.take(p, number);
         let mut waited = 0u32;
         while self.completed.load(Ordering::Acquire) < self.count() {

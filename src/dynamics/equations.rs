@@ -490,8 +490,19 @@ impl super::integrator::OdeSystem for Equations<'_> {
         super::state::dimension(self.params.ball_count)
     }
 
-    /// The stages in order; each reads only what the ones before it wrote.
     fn derivative(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), RhsError> {
+        self.derivative_alongside(t, y, dy, &mut || {})
+    }
+
+    /// The stages in order; each reads only what the ones before it wrote. `alongside` runs
+    /// while the helper thread takes its share of the contacts.
+    fn derivative_alongside(
+        &mut self,
+        t: f64,
+        y: &[f64],
+        dy: &mut [f64],
+        alongside: &mut dyn FnMut(),
+    ) -> Result<(), RhsError> {
         let p = self.params;
         self.scratch.unpack_in(self.coordinates, t, y);
         let state = &self.scratch;
@@ -505,6 +516,7 @@ impl super::integrator::OdeSystem for Equations<'_> {
             self.helper.as_ref(),
             &mut self.contacts,
             &mut self.land_faces,
+            alongside,
         )?;
         wear_rates(p, &self.contacts, &self.land, &mut self.wear_rates);
 

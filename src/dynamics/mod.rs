@@ -251,7 +251,7 @@ fn integrate(
             // The derivative the next step starts from: the equations' contacts are then those
             // of (t, y), so sampling costs no evaluation of its own.
             integrator
-                .derivative_at(&mut equations, t, &y)
+                .derivative_at(&mut equations, t, &y, None)
                 .map_err(|e| fail(t, reason(e), &y, start))?;
             samples += 1;
             sink.record(&sample(&equations));
@@ -276,8 +276,15 @@ fn integrate(
             if wants_steps {
                 // As for a sample: the step's end is evaluated once, for the next step and
                 // for the sink.
+                // Where the next step goes: on to this target, or (a sample taken here) the
+                // next one.
+                let next_target = if t < target * (1.0 - 1e-15) {
+                    target
+                } else {
+                    (t_start + (sample_index + 1) as f64 * dt_sample).min(t_end)
+                };
                 integrator
-                    .derivative_at(&mut equations, t, &y)
+                    .derivative_at(&mut equations, t, &y, Some(next_target))
                     .map_err(|e| fail(t, reason(e), &y, start))?;
                 for (out, c) in pockets.iter_mut().zip(&equations.contacts) {
                     *out = c.pocket;

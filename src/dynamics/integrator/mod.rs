@@ -105,6 +105,20 @@ pub trait OdeSystem {
     /// second. Called only with finite `t` and `y`; every element of `dy` must be written.
     fn derivative(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), Self::Error>;
 
+    /// As [`OdeSystem::derivative`], and `alongside` run on the calling thread while other
+    /// threads take their share of the evaluation (a system that has none runs it first). The
+    /// integrator factors the next step's `W` so, which the evaluation does not read.
+    fn derivative_alongside(
+        &mut self,
+        t: f64,
+        y: &[f64],
+        dy: &mut [f64],
+        alongside: &mut dyn FnMut(),
+    ) -> Result<(), Self::Error> {
+        alongside();
+        self.derivative(t, y, dy)
+    }
+
     /// For the linearly implicit method ([`Method::Ros34pw2`]): which components the
     /// approximation `W` of `df/dy` couples ([`JacobianStructure`]: dense diagonal blocks and a
     /// border coupled to all of them). A component in none is integrated explicitly (its row of
@@ -496,17 +510,7 @@ impl Integrator {
         let mut refresh_w;
         loop {
             refresh_w = true;
-            let remaining = t_end - t0;
-            let landing = remaining <= (LANDING_STRETCH * h).min(max_step);
-            // Between 1.01 h and 2 h left: two equal steps instead of h and a sliver.
-            let split = !landing && remaining < 2.0 * h && 0.5 * remaining >= min_step;
-            let h_try = if landing {
-                remaining
-            } else if split {
-                0.5 * remaining
-            } else {
-                h
-            };
+            let (h_try, landing, split) = self.trial_length(h, t0, t_end);
             let t_new = if landing { t_end } else { t0 + h_try };
             if t_new <= t0 {
                 // Below the resolution of t: no trial can make progress.
@@ -609,20 +613,41 @@ impl Integrator {
         }
     }
 
+    /// The length of a trial from `t0` towards `t_end` when the controller proposes `h`:
+    /// `h`, or what is left when that is within [`LANDING_STRETCH`] of it (`landing`), or
+    /// half of it when between that and two steps are left (`split`: two equal steps instead
+    /// of `h` and a sliver).
+    fn trial_length(&self, h: f64, t0: f64, t_end: f64) -> (f64, bool, bool) {
+        let remaining = t_end - t0;
+        let landing = remaining <= (LANDING_STRETCH * h).min(self.settings.max_step);
+        let split = !landing && remaining < 2.0 * h && 0.5 * remaining >= self.settings.min_step;
+        let h_try = if landing {
+            remaining
+        } else if split {
+            0.5 * remaining
+        } else {
+            h
+        };
+        (h_try, landing, split)
+    }
+
     /// The derivative `f(t, y)` the next step starts from, evaluated now unless it is held
     /// already (DOPRI5's FSAL stage of the step that ended at `(t, y)`, unless `y` was modified
     /// since, [`Integrator::state_modified`]). Either way the system's last evaluation is then
     /// at `(t, y)` when `(t, y)` is where the last accepted step ended (and nothing else
     /// evaluated the system since): its outputs (contacts, loads) are those of that state,
     /// so a caller that samples them at a step's end needs no evaluation of its own, and the
-    /// next step makes none at its start.
+    /// next step makes none at its start. `next_target`: where the next step will be asked
+    /// to go ([`Integrator::step`]'s `t_end`), if known, for the linearly implicit method to
+    /// factor that step's `I - h gamma W` during the evaluation.
     pub fn derivative_at<S: OdeSystem>(
         &mut self,
         system: &mut S,
         t: f64,
         y: &[f64],
+        next_target: Option<f64>,
     ) -> Result<&[f64], IntegratorError<S::Error>> {
-        self.ensure_k0(system, t, y)?;
+        self.ensure_k0_before(system, t, y, next_target)?;
         Ok(&self.k[..self.dimension])
     }
 
@@ -655,14 +680,36 @@ impl Integrator {
         t: f64,
         y: &[f64],
     ) -> Result<(), IntegratorError<S::Error>> {
+        self.ensure_k0_before(system, t, y, None)
+    }
+
+    /// As [`Integrator::ensure_k0`], before a step towards `next_target` if known: the linearly
+    /// implicit method's first trial of it is then factored (`I - h gamma W`) while the
+    /// evaluation's other threads take their share (with `W` kept, the factors depend on the
+    /// trial's length alone: the same factors, earlier; the trial finds them made).
+    fn ensure_k0_before<S: OdeSystem>(
+        &mut self,
+        system: &mut S,
+        t: f64,
+        y: &[f64],
+        next_target: Option<f64>,
+    ) -> Result<(), IntegratorError<S::Error>> {
         if self.k0_valid && self.k0_t == t {
             return Ok(());
         }
         self.k0_valid = false;
         let n = self.dimension;
         self.stats.rhs_evaluations += 1;
+        let prefactor = (self.settings.method == Method::Ros34pw2 && self.w_valid)
+            .then(|| next_target.map_or(self.h, |end| self.trial_length(self.h, t, end).0))
+            .map(|h_try| h_try * rosenbrock::ROS34PW2.gamma);
+        let jacobian = &mut self.jacobian;
         system
-            .derivative(t, y, &mut self.k[..n])
+            .derivative_alongside(t, y, &mut self.k[..n], &mut || {
+                if let Some(s) = prefactor {
+                    jacobian.factor(s);
+                }
+            })
             .map_err(IntegratorError::System)?;
         if let Some(component) = self.k[..n].iter().position(|v| !v.is_finite()) {
             return Err(IntegratorError::NonFinite { t, component });

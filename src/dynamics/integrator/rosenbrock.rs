@@ -101,6 +101,9 @@ pub struct Jacobian {
     s_lu: Vec<f64>,
     s_pivots: Vec<usize>,
     scale: f64,
+    /// The factors hold `I - scale W` for the `W` written last (none since it was written, or
+    /// the last factoring failed: `false`).
+    factored: bool,
     /// Scratch: one block's values, the border's (twice).
     scratch: Vec<f64>,
     border_scratch: Vec<f64>,
@@ -148,6 +151,7 @@ impl Jacobian {
             s_lu: vec![0.0; r * r],
             s_pivots: vec![0; r],
             scale: 0.0,
+            factored: false,
             scratch: vec![0.0; longest],
             border_scratch: vec![0.0; r],
             border_sums: vec![0.0; r],
@@ -172,21 +176,25 @@ impl Jacobian {
 
     /// `B_j`: block `j`'s rows, its own columns.
     pub fn block(&mut self, j: usize) -> &mut [f64] {
+        self.factored = false;
         &mut self.b[j]
     }
 
     /// `C_j`: block `j`'s rows, the border's columns.
     pub fn block_border(&mut self, j: usize) -> &mut [f64] {
+        self.factored = false;
         &mut self.c[j]
     }
 
     /// `D_j`: the border's rows, block `j`'s columns.
     pub fn border_block(&mut self, j: usize) -> &mut [f64] {
+        self.factored = false;
         &mut self.d[j]
     }
 
     /// `R`: the border's rows and columns.
     pub fn border(&mut self) -> &mut [f64] {
+        self.factored = false;
         &mut self.r
     }
 
@@ -218,9 +226,18 @@ impl Jacobian {
         None
     }
 
-    /// Factors `I - s W`: each block's LU, `Z_j`, and the Schur complement's LU. `false` when a
+    /// Factors `I - s W`: each block's LU, `Z_j`, and the Schur complement's LU; nothing when
+    /// the factors already hold it (the same `W` and `s`: the same factors). `false` when a
     /// factor is singular (the step is then retried shorter).
-    fn factor(&mut self, s: f64) -> bool {
+    pub(super) fn factor(&mut self, s: f64) -> bool {
+        if self.factored && self.scale == s {
+            return true;
+        }
+        self.factored = self.factor_anew(s);
+        self.factored
+    }
+
+    fn factor_anew(&mut self, s: f64) -> bool {
         self.scale = s;
         let r = self.structure.border.len();
         identity_minus(&mut self.s_lu, &self.r, r, s);
@@ -843,7 +860,8 @@ mod arrowhead {
     /// Reference: dense Gaussian elimination (nalgebra's LU). `(I - s W) x = b` solved through
     /// the blocks' factors and the Schur complement equals the dense solution, and `W u` the
     /// dense product, to 1e-12 relative; two blocks of 3 and 2 components and a border of 2,
-    /// spread over 9 components (two outside the structure), W's entries pseudo-random.
+    /// spread over 9 components (two outside the structure), W's entries pseudo-random. The
+    /// factors, kept for the same `W` and `s`, are made anew when either changes.
     #[test]
     fn bordered_solve_and_product_equal_the_dense_ones() {
         // Sizes run through the general kernels.
@@ -921,7 +939,7 @@ mod arrowhead {
         w.solve(&mut x);
         let mut product = vec![0.0; n];
         w.add_product(1.0, &b, &mut product);
-        let dense_product = &dense * DVector::from_vec(b);
+        let dense_product = &dense * DVector::from_vec(b.clone());
         for i in 0..n {
             assert!(
                 (x[i] - expected[i]).abs() < 1e-12 * expected.amax(),
@@ -931,6 +949,30 @@ mod arrowhead {
                 (product[i] - dense_product[i]).abs() < 1e-12 * dense_product.amax(),
                 "product, component {i}"
             );
+        }
+        // The factors are kept for the same `W` and `s` (the same solve, bit for bit), made
+        // anew for another `s` and after `W` is written (each against the dense solve).
+        assert!(w.factor(s));
+        let mut again = b.clone();
+        w.solve(&mut again);
+        assert_eq!(again, x);
+        let comp = structure.blocks[0][0];
+        w.block(0)[0] += 1.0;
+        dense[(comp, comp)] += 1.0;
+        for s in [s, 0.3] {
+            let expected = (DMatrix::identity(n, n) - s * &dense)
+                .lu()
+                .solve(&DVector::from_vec(b.clone()))
+                .unwrap();
+            assert!(w.factor(s));
+            let mut x = b.clone();
+            w.solve(&mut x);
+            for i in 0..n {
+                assert!(
+                    (x[i] - expected[i]).abs() < 1e-12 * expected.amax(),
+                    "solve after a change, s = {s}, component {i}"
+                );
+            }
         }
     }
 }
