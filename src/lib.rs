@@ -55,7 +55,9 @@
 //! which a loop that runs alone shares with a helper thread (so are the Jacobian's forward
 //! differences). The integrator ([`dynamics::integrator`]) calls it; [`dynamics::run`] steps to
 //! each sample time and hands the sample to the sinks, which read the contacts of the
-//! derivative the next step starts from. An epoch of the slow loop
+//! derivative the next step starts from (the fast path factors the next step's `W` on the
+//! evaluating thread while the helper takes its share of those contacts:
+//! `OdeSystem::derivative_alongside`). An epoch of the slow loop
 //! ([`cosim::run`]) reads as: fast loops (one, or one a segment of the cycle) -> clearances ->
 //! slow step on their duration-weighted rates -> removal -> record -> verdicts (onset, life) ->
 //! files. Fast loops run side by side record into detached sinks that the output's observer
