@@ -499,7 +499,7 @@ impl Integrator {
         if t_end <= t0 || t_end.is_nan() {
             return Ok(0.0);
         }
-        self.ensure_k0(system, t0, y)?;
+        self.ensure_k0(system, t0, y, Some(t_end))?;
         self.ensure_jacobian(system, t0, y)?;
         let (alpha, beta) = self.settings.method.controller();
 
@@ -647,7 +647,7 @@ impl Integrator {
         y: &[f64],
         next_target: Option<f64>,
     ) -> Result<&[f64], IntegratorError<S::Error>> {
-        self.ensure_k0_before(system, t, y, next_target)?;
+        self.ensure_k0(system, t, y, next_target)?;
         Ok(&self.k[..self.dimension])
     }
 
@@ -674,20 +674,13 @@ impl Integrator {
     }
 
     /// Makes `k_0 = f(t, y)` valid; a non-finite `k_0` is an error at once (no step size helps).
-    fn ensure_k0<S: OdeSystem>(
-        &mut self,
-        system: &mut S,
-        t: f64,
-        y: &[f64],
-    ) -> Result<(), IntegratorError<S::Error>> {
-        self.ensure_k0_before(system, t, y, None)
-    }
-
-    /// As [`Integrator::ensure_k0`], before a step towards `next_target` if known: the linearly
+    /// Before a step towards `next_target` if known: the linearly
     /// implicit method's first trial of it is then factored (`I - h gamma W`) while the
     /// evaluation's other threads take their share (with `W` kept, the factors depend on the
-    /// trial's length alone: the same factors, earlier; the trial finds them made).
-    fn ensure_k0_before<S: OdeSystem>(
+    /// trial's length alone: the same factors, earlier; the trial finds them made). Not known,
+    /// the controller's proposed step is factored, which a trial that lands or splits does
+    /// not use.
+    fn ensure_k0<S: OdeSystem>(
         &mut self,
         system: &mut S,
         t: f64,
@@ -700,9 +693,12 @@ impl Integrator {
         self.k0_valid = false;
         let n = self.dimension;
         self.stats.rhs_evaluations += 1;
-        let prefactor = (self.settings.method == Method::Ros34pw2 && self.w_valid)
-            .then(|| next_target.map_or(self.h, |end| self.trial_length(self.h, t, end).0))
-            .map(|h_try| h_try * rosenbrock::ROS34PW2.gamma);
+        // (No step follows from the run's end.)
+        let prefactor = (self.settings.method == Method::Ros34pw2
+            && self.w_valid
+            && next_target.is_none_or(|end| end > t))
+        .then(|| next_target.map_or(self.h, |end| self.trial_length(self.h, t, end).0))
+        .map(|h_try| h_try * rosenbrock::ROS34PW2.gamma);
         let jacobian = &mut self.jacobian;
         system
             .derivative_alongside(t, y, &mut self.k[..n], &mut || {
@@ -851,7 +847,7 @@ impl Integrator {
     ) -> Result<f64, IntegratorError<S::Error>> {
         self.k0_valid = false;
         self.w_valid = false;
-        self.ensure_k0(system, *t, y)?;
+        self.ensure_k0(system, *t, y, None)?;
         self.ensure_jacobian(system, *t, y)?;
         let t_new = *t + h;
         match self

@@ -173,24 +173,28 @@ pub(super) struct ShellBound {
 }
 
 impl ShellBound {
-    /// The bound of `triangles` about `f`, `r[t]` the distance of triangle `t` from `f`.
-    pub(super) fn of(mesh: &Mesh, f: &Vector3<f64>, triangles: &[u32], r: &[f64]) -> Self {
+    /// The bound of `triangles` about a focal point, `r[t]` the distance of triangle `t` from
+    /// it and `at_focal[v]` vertex `v` seen from it (its distance, and its unit direction,
+    /// none at the point itself: [`ShellBound::vertices_about`]).
+    pub(super) fn of(
+        mesh: &Mesh,
+        triangles: &[u32],
+        r: &[f64],
+        at_focal: &[(f64, Option<Vector3<f64>>)],
+    ) -> Self {
+        let corners = |t: u32| mesh.triangles[t as usize].map(|v| &at_focal[v as usize]);
         let mut r_in = f64::INFINITY;
         let mut r_out: f64 = 0.0;
         for &t in triangles {
             r_in = r_in.min(r[t as usize]);
-            for p in &mesh.corners(t as usize) {
-                r_out = r_out.max((p - f).norm());
+            for (distance, _) in corners(t) {
+                r_out = r_out.max(*distance);
             }
         }
         let cone = Cone::of(
-            triangles.iter().flat_map(|&t| {
-                mesh.corners(t as usize).map(|p| {
-                    let x = p - f;
-                    let n = x.norm();
-                    (n > 0.0).then(|| x / n)
-                })
-            }),
+            triangles
+                .iter()
+                .flat_map(|&t| corners(t).map(|(_, direction)| *direction)),
             None,
         );
         // (r_in is at most every vertex's distance but for rounding.)
@@ -199,6 +203,21 @@ impl ShellBound {
             r_out: r_out.max(r_in),
             cone,
         }
+    }
+
+    /// Every vertex of `mesh` seen from `f`: its distance, and its unit direction (none at `f`
+    /// itself), computed once for the bounds of every node about `f`.
+    pub(super) fn vertices_about(
+        mesh: &Mesh,
+        f: &Vector3<f64>,
+    ) -> Vec<(f64, Option<Vector3<f64>>)> {
+        (0..mesh.vertices.len())
+            .map(|v| {
+                let x = mesh.vertex(v) - f;
+                let n = x.norm();
+                (n, (n > 0.0).then(|| x / n))
+            })
+            .collect()
     }
 
     /// Lower bound on the squared distance from the point `f + e dir` (`dir` unit, or zero

@@ -689,14 +689,19 @@ struct HalfMemory {
     leaves: LeafSet,
 }
 
-/// How far a ball may move from where its pocket was last searched and still have its nearest
-/// points sought among the triangles that search kept ([`WallMemory`]), m. Measured on the
-/// fast path with every pocket and the bore worn (10 revolutions): 0.3, 0.5, 1, 1.5 and 2 um
-/// answer 50, 66, 75, 78 and 72 % of the searched calls from the kept triangles (2.3, 3.3,
-/// 6.4, 10 and 13 of them a half); from 2 um on more than [`NEAR_CAPACITY`] triangles lie
-/// within the margin of a worn scar's nearest point ever more often, and the saving falls.
-/// The soft-min's kept leaves, the same pockets without the bore (12 revolutions, callgrind):
-/// 0.5, 1, 2 and 4 um take 4.64, 4.50, 4.63 and 5.30 billion instructions.
+/// The width of what a search keeps for the next query of the same ball ([`HalfMemory`]): the
+/// triangles within twice this of the nearest distance (and, for the soft-min, of the window's
+/// edge), which answer for any centre moved less than it and, where their test shows it,
+/// farther ([`MEMORY_MOVE`]), m. Measured when it was also the limit of the moves answered
+/// (the tenth session), on the fast path with every pocket and the bore worn (10 revolutions):
+/// 0.3, 0.5, 1, 1.5 and 2 um answered 50, 66, 75, 78 and 72 % of the searched calls from the
+/// kept triangles (2.3, 3.3, 6.4, 10 and 13 of them a half); from 2 um on more than
+/// [`NEAR_CAPACITY`] triangles lie within the margin of a worn scar's nearest point ever more
+/// often, and the saving falls. The soft-min's kept leaves, the same pockets without the bore
+/// (12 revolutions, callgrind): 0.5, 1, 2 and 4 um took 4.64, 4.50, 4.63 and 5.30 billion
+/// instructions. With the test beyond the margin (12 revolutions, the loop's instructions):
+/// 0.75, 1 and 1.5 um (the moves tried to 2, 2 and 3 um) take 2.64, 2.64 and 2.74 billion with
+/// every pocket worn, 2.08, 2.09 and 2.12 new.
 pub const NEAR_MARGIN: f64 = 1e-6;
 
 /// How far a ball may move from where a half was last searched and still be tried among the

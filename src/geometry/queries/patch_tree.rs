@@ -31,9 +31,10 @@ pub const LEAF_CAPACITY: usize = 32;
 /// few millimetres) are computed to about 1e-18 m.
 const ANSWER_SLACK: f64 = 1e-12;
 
-/// At most `N` indices of a half (triangles or nodes) kept by a search for the next query of
-/// the same ball, and `reach`: every triangle of the half not among them is at least that far
-/// from the centre searched. Not `known` when more were needed. The default knows nothing.
+/// At most `N` indices of a half (triangles, or leaves of its tree) kept by a search for the
+/// next query of the same ball, and `reach`: every triangle of the half not among them (not in
+/// the kept leaves) is at least that far from the centre searched, to rounding (which
+/// [`ANSWER_SLACK`] covers). Not `known` when more were needed. The default knows nothing.
 #[derive(Debug, Clone, Copy)]
 pub(super) struct Kept<const N: usize> {
     known: bool,
@@ -109,7 +110,12 @@ struct MeasuredSet {
 thread_local! {
     /// Each thread's [`MeasuredSet`], reused call after call (no allocation once it has grown
     /// to the largest window).
-    static MEASURED: std::cell::RefCell<MeasuredSet> = std::cell::RefCell::new(MeasuredSet::default());
+    static MEASURED: std::cell::RefCell<MeasuredSet> = const {
+        std::cell::RefCell::new(MeasuredSet {
+            items: Vec::new(),
+            order: Vec::new(),
+        })
+    };
 }
 
 /// The soft-min distance of a ball centre `c` to a set of triangles, by its sums about the
@@ -278,9 +284,10 @@ impl Half {
             for &t in members {
                 r[t as usize] = point_triangle_distance(f, &mesh.corners(t as usize));
             }
+            let at_focal = ShellBound::vertices_about(mesh, f);
             for (i, node) in self.nodes.iter().enumerate() {
                 let tris = &members[node.range[0] as usize..node.range[1] as usize];
-                shells[i * k + j] = ShellBound::of(mesh, f, tris, &r);
+                shells[i * k + j] = ShellBound::of(mesh, tris, &r, &at_focal);
             }
         }
         self.focal = points
