@@ -930,21 +930,11 @@ mod arrowhead {
         }
         let s = 0.7;
         let b: Vec<f64> = (0..n).map(|_| next()).collect();
-        let expected = (DMatrix::identity(n, n) - s * &dense)
-            .lu()
-            .solve(&DVector::from_vec(b.clone()))
-            .unwrap();
-        assert!(w.factor(s));
-        let mut x = b.clone();
-        w.solve(&mut x);
+        let x = factored_solve_against_dense(&mut w, &dense, &b, s, "solve");
         let mut product = vec![0.0; n];
         w.add_product(1.0, &b, &mut product);
         let dense_product = &dense * DVector::from_vec(b.clone());
         for i in 0..n {
-            assert!(
-                (x[i] - expected[i]).abs() < 1e-12 * expected.amax(),
-                "solve, component {i}"
-            );
             assert!(
                 (product[i] - dense_product[i]).abs() < 1e-12 * dense_product.amax(),
                 "product, component {i}"
@@ -960,19 +950,33 @@ mod arrowhead {
         w.block(0)[0] += 1.0;
         dense[(comp, comp)] += 1.0;
         for s in [s, 0.3] {
-            let expected = (DMatrix::identity(n, n) - s * &dense)
-                .lu()
-                .solve(&DVector::from_vec(b.clone()))
-                .unwrap();
-            assert!(w.factor(s));
-            let mut x = b.clone();
-            w.solve(&mut x);
-            for i in 0..n {
-                assert!(
-                    (x[i] - expected[i]).abs() < 1e-12 * expected.amax(),
-                    "solve after a change, s = {s}, component {i}"
-                );
-            }
+            factored_solve_against_dense(&mut w, &dense, &b, s, "solve after a change");
         }
+    }
+
+    /// `(I - s W) x = b` through `w`'s factors (made by `factor(s)`) against nalgebra's dense
+    /// LU of the same `W`, within 1e-12 of the largest component; returns `x`.
+    fn factored_solve_against_dense(
+        w: &mut Jacobian,
+        dense: &DMatrix<f64>,
+        b: &[f64],
+        s: f64,
+        what: &str,
+    ) -> Vec<f64> {
+        let n = b.len();
+        let expected = (DMatrix::identity(n, n) - s * dense)
+            .lu()
+            .solve(&DVector::from_column_slice(b))
+            .unwrap();
+        assert!(w.factor(s));
+        let mut x = b.to_vec();
+        w.solve(&mut x);
+        for i in 0..n {
+            assert!(
+                (x[i] - expected[i]).abs() < 1e-12 * expected.amax(),
+                "{what}, s = {s}, component {i}"
+            );
+        }
+        x
     }
 }

@@ -437,6 +437,8 @@ impl PocketQuery {
         let window = self.soft_reach();
         let soft = self.normal == PocketContactNormal::SoftNearest;
         let halves = &mut memory.halves;
+        // A half's nearest distance found, or how far it was searched.
+        let nearest = |search: &HalfSearch| search.0.map_or(look, |(_, _, d)| d.min(look));
         // The smallest of the bounds on the distance to the halves passed over (below).
         let mut passed_clear = f64::INFINITY;
         let (out, clear) = self.search_with(ball_centre, ball_radius, look, |h, c| {
@@ -451,7 +453,6 @@ impl PocketQuery {
             }
             if same_look && moved < MEMORY_MOVE {
                 // The kept triangles' answer, if they pass their test (`Kept::answers`).
-                let nearest = |search: &HalfSearch| search.0.map_or(look, |(_, _, d)| d.min(look));
                 if soft && kept.leaves.is_known() {
                     let search =
                         half.nearest_soft_among(&kept.leaves, c, look, SOFT_LENGTH, window);
@@ -482,7 +483,7 @@ impl PocketQuery {
             };
             *kept = HalfMemory {
                 centre: (*c).into(),
-                clear: search.0.map_or(look, |(_, _, d)| d.min(look)),
+                clear: nearest(&search),
                 near,
                 leaves,
             };
