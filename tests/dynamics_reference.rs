@@ -291,11 +291,13 @@ fn observed(overrides: &[String], revolutions: f64) -> cagewear::observed::Obser
 /// one at 0 deg by 40 deg within 0.1 deg, its length within 1e-3 (measured: 0.04 deg and
 /// 1.3e-4; the balls sit at other places in the load zone at 40 deg, and the cage's impacts
 /// differ), the lag itself below 5 deg. The patterns (measured: whirl direction 0.002 deg,
-/// orbital speeds 2e-5, pocket forces 6e-4 of the resultant): the whirl direction ahead of the
-/// load within 0.5 deg, the orbital speed pattern within 1e-4 bin by bin (of the ball set's
-/// mean speed), the pockets' resultant in the load's frame and each bin's pocket drive within
-/// 1 % of the resultant's size. Measuring from +y instead would put the whirl direction 40 deg
-/// off and the patterns one or two bins away.
+/// orbital speeds 1.4e-4, pocket forces 6e-4 of the resultant): the whirl direction ahead of
+/// the load within 0.5 deg, the orbital speed pattern within 5e-4 bin by bin (of the ball set's
+/// mean speed: the fast path holds the orbital speeds to 1e-4 a step, and at its 13 us steps
+/// the two angles' patterns differ by about that, the resolved path's by 2e-5; a pattern a bin
+/// off differs by 3e-3 to 6e-3), the pockets' resultant in the load's frame and each bin's
+/// pocket drive within 1 % of the resultant's size. Measuring from +y instead would put the
+/// whirl direction 40 deg off and the patterns one or two bins away.
 #[test]
 fn a_fixed_radial_load_at_an_angle_moves_the_ring_and_the_load_frame_with_it() {
     let revolutions = 40.0;
@@ -339,7 +341,7 @@ fn a_fixed_radial_load_at_an_angle_moves_the_ring_and_the_load_frame_with_it() {
         .zip(&b.orbital_speed_by_load_angle)
         .enumerate()
     {
-        assert!((x - y).abs() < 1e-4, "orbital speed bin {i}: {x} vs {y}");
+        assert!((x - y).abs() < 5e-4, "orbital speed bin {i}: {x} vs {y}");
     }
     let size = a.pockets_along_load_n.hypot(a.pockets_ahead_of_load_n);
     for (what, x, y) in [

@@ -27,22 +27,7 @@ use std::path::Path;
 /// touch, which stays explicit (measured 9 to 13 %).
 #[test]
 fn the_fast_paths_jacobian_is_the_race_contacts_derivative() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/reference.toml");
-    let model = Model::from_loaded(&load(&path, &[]).unwrap());
-    let setup = Setup::new(&model, &model.operating).unwrap();
-    let length = RunLength {
-        revolutions: 3.0,
-        transient_revolutions: 0.0,
-        samples_per_revolution: 4,
-    };
-    let (_, state) = dynamics::run(
-        &model,
-        &setup,
-        &setup.start,
-        &length,
-        &mut MemorySink::default(),
-    )
-    .unwrap();
+    let (setup, state) = after_three_revolutions();
     let coordinates = BallCoordinates::Cylindrical;
     let mut eq = Equations::in_coordinates(&setup.params, &state, coordinates);
     let n = eq.dimension();
@@ -164,6 +149,91 @@ fn the_fast_paths_jacobian_is_the_race_contacts_derivative() {
     assert!(
         checked_rows >= 9 * 6,
         "too few balls off their pockets to check"
+    );
+}
+
+/// The reference run's setup and its state after three revolutions on the default path.
+fn after_three_revolutions() -> (Setup, cagewear::dynamics::State) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/reference.toml");
+    let model = Model::from_loaded(&load(&path, &[]).unwrap());
+    let setup = Setup::new(&model, &model.operating).unwrap();
+    let length = RunLength {
+        revolutions: 3.0,
+        transient_revolutions: 0.0,
+        samples_per_revolution: 4,
+    };
+    let (_, state) = dynamics::run(
+        &model,
+        &setup,
+        &setup.start,
+        &length,
+        &mut MemorySink::default(),
+    )
+    .unwrap();
+    (setup, state)
+}
+
+/// Reference: the land's symmetry about the bearing axis. With the cage turned about the
+/// guiding race's axis by 0.7 rad (its centre's offset from the race's centre, its velocity,
+/// angular velocity and orientation: the whirl over the 8 steps `W` is kept), the cage's
+/// block formed there equals the block formed before, carried by `carry_jacobian`, to 5 % of
+/// the largest entry of each vector's rows (measured 3.0 %, in the stiffness columns only: the
+/// land's faces are flat, so its forward differences along `y` and `z` see a little of the
+/// facets' directions, which the turn changes). Not carried, the block formed before differs
+/// from it by more than 0.3 of that scale (measured 0.41 in the forces' rows, 28 times a
+/// small row's own largest entry): what keeping `W` over a whirl was costing.
+#[test]
+fn the_cage_block_carried_with_the_whirl_is_the_one_formed_there() {
+    use nalgebra::{UnitQuaternion, Vector3};
+    let (setup, state) = after_three_revolutions();
+    let p = &setup.params;
+    let coordinates = BallCoordinates::Cylindrical;
+    let angle = 0.7;
+    let turn = UnitQuaternion::from_axis_angle(&Vector3::x_axis(), angle);
+    let mut turned = state.clone();
+    let centre = p.guide_race_pose(&state).centre;
+    let cage = &mut turned.cage;
+    cage.position = centre + turn * (cage.position - centre);
+    cage.velocity = turn * cage.velocity;
+    cage.angular_velocity = turn * cage.angular_velocity;
+    cage.orientation = (turn * UnitQuaternion::from_quaternion(cage.orientation)).into_inner();
+    let block_at = |s: &cagewear::dynamics::State,
+                    carried_to: Option<&cagewear::dynamics::State>| {
+        let mut eq = Equations::in_coordinates(p, s, coordinates);
+        let mut w = Jacobian::new(eq.jacobian_structure());
+        let mut y = vec![0.0; eq.dimension()];
+        s.pack_in(coordinates, &mut y);
+        eq.jacobian(s.time, &y, &mut w).unwrap();
+        if let Some(to) = carried_to {
+            to.pack_in(coordinates, &mut y);
+            eq.carry_jacobian(&y, &mut w);
+        }
+        w.block(12).to_vec()
+    };
+    let formed_there = block_at(&turned, None);
+    let carried = block_at(&state, Some(&turned));
+    let kept = block_at(&state, None);
+    let (mut worst_carried, mut worst_kept) = (0.0_f64, 0.0_f64);
+    for r in 0..9 {
+        // Each row against the largest entry of its vector's three rows.
+        let group = &formed_there[r / 3 * 27..(r / 3 + 1) * 27];
+        let scale = group.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
+        for c in 0..9 {
+            let theirs = formed_there[r * 9 + c];
+            let d = (carried[r * 9 + c] - theirs).abs() / scale;
+            worst_carried = worst_carried.max(d);
+            assert!(
+                d < 5e-2,
+                "row {r} column {c}: carried {:e}, formed there {theirs:e} (scale {scale:e})",
+                carried[r * 9 + c]
+            );
+            worst_kept = worst_kept.max((kept[r * 9 + c] - theirs).abs() / scale);
+        }
+    }
+    println!("carried: {worst_carried:.2e}; kept as formed: {worst_kept:.2e}");
+    assert!(
+        worst_kept > 0.3,
+        "the turn changed the block by {worst_kept:e} only"
     );
 }
 

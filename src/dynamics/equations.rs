@@ -438,6 +438,9 @@ pub struct Equations<'a> {
     wear_rates: Wear,
     /// How the flat vector holds the balls' centres.
     coordinates: BallCoordinates,
+    /// The azimuth of the cage's centre about the guiding race's at which `W`'s cage block
+    /// was formed or last carried ([`OdeSystem::carry_jacobian`]).
+    cage_block_azimuth: f64,
 }
 
 impl<'a> Equations<'a> {
@@ -462,6 +465,7 @@ impl<'a> Equations<'a> {
             tasks: Arc::new(ContactTasks::new(params.ball_count)),
             helper: None,
             wear_rates: Wear::zero(params.ball_count),
+            cage_block_azimuth: 0.0,
         }
     }
 
@@ -592,7 +596,60 @@ impl super::integrator::OdeSystem for Equations<'_> {
             self.helper.as_ref(),
             w,
         );
+        self.cage_block_azimuth = cage_azimuth(p, y);
         Ok(())
+    }
+
+    /// The cage's block turned with the cage's centre about the guiding race's: its land
+    /// contact, all `W` holds of the cage, acts at the azimuth of that centre's offset (the
+    /// cage presses on its land where its whirl has carried it), on a land symmetric about the
+    /// bearing axis, so `df/dy` there is the one at the earlier azimuth turned by the angle
+    /// between (`T B T^T`, `T` the turn about `e_x` of each of the block's three vectors).
+    /// The cage whirls at about 2.3 times its speed (6.7e3 rad/s at the reference operating
+    /// point): 0.7 rad over the 8 steps `W` is kept. The balls' blocks need no carrying: their
+    /// components are in their orbits' frames ([`BallCoordinates::Cylindrical`]).
+    fn carry_jacobian(&mut self, y: &[f64], w: &mut Jacobian) {
+        let azimuth = cage_azimuth(self.params, y);
+        let turn = azimuth - self.cage_block_azimuth;
+        if turn != 0.0 {
+            turn_block_about_axis(w.block(self.params.ball_count), turn);
+            self.cage_block_azimuth = azimuth;
+        }
+    }
+}
+
+/// The azimuth about `e_x` of the cage's centre's offset from the guiding race's centre (the
+/// inner ring's, when the cage rides on the inner land; the bearing axis otherwise).
+fn cage_azimuth(p: &Params, y: &[f64]) -> f64 {
+    let layout = Layout::new(p.ball_count);
+    let cage = &y[layout.cage()][state::body::POSITION];
+    let (dy, dz) = if p.land.inner {
+        let ring = &y[layout.ring()][state::ring::POSITION];
+        (cage[1] - ring[1], cage[2] - ring[2])
+    } else {
+        (cage[1], cage[2])
+    };
+    dz.atan2(dy)
+}
+
+/// `T B T^T` in place for a row-major 9 x 9 block `B` over three 3-vectors (a body's
+/// position, velocity and angular velocity, [`BALL_STIFF_COMPONENTS`]), `T` the turn by
+/// `angle` about `e_x` of each.
+fn turn_block_about_axis(block: &mut [f64], angle: f64) {
+    const M: usize = 9;
+    let (s, c) = angle.sin_cos();
+    let mut turn = |p: usize, q: usize| {
+        let (a, b) = (block[p], block[q]);
+        block[p] = c * a - s * b;
+        block[q] = s * a + c * b;
+    };
+    // Each vector's (y, z) pair in every column (`T B`), then in every row (`(T B) T^T`).
+    let pairs = || (0..3).flat_map(|v| (0..M).map(move |other| (3 * v + 1, 3 * v + 2, other)));
+    for (y, z, column) in pairs() {
+        turn(y * M + column, z * M + column);
+    }
+    for (y, z, row) in pairs() {
+        turn(row * M + y, row * M + z);
     }
 }
 
@@ -636,10 +693,14 @@ fn stiff_motion(coordinates: BallCoordinates, g: &[f64; 9]) -> BallMotion {
             state::from_cylindrical([g[0], g[1], g[2]], [g[3], g[4], g[5]])
         }
     };
+    let angular_velocity = match coordinates {
+        BallCoordinates::Cartesian => Vector3::new(g[6], g[7], g[8]),
+        BallCoordinates::Cylindrical => state::from_orbit_frame(g[2], [g[6], g[7], g[8]]),
+    };
     BallMotion {
         position,
         velocity,
-        angular_velocity: Vector3::new(g[6], g[7], g[8]),
+        angular_velocity,
     }
 }
 
@@ -652,14 +713,17 @@ fn stiff_rates(
     moment: &Vector3<f64>,
 ) -> [f64; 9] {
     let a = force / p.ball_mass;
-    let acc = match coordinates {
-        BallCoordinates::Cartesian => [a.x, a.y, a.z],
-        BallCoordinates::Cylindrical => {
-            state::cylindrical_acceleration([g[0], g[1], g[2]], [g[3], g[4], g[5]], &a)
-        }
+    let alpha = moment / p.ball_inertia;
+    let (acc, spin) = match coordinates {
+        BallCoordinates::Cartesian => ([a.x, a.y, a.z], [alpha.x, alpha.y, alpha.z]),
+        BallCoordinates::Cylindrical => (
+            state::cylindrical_acceleration([g[0], g[1], g[2]], [g[3], g[4], g[5]], &a),
+            state::orbit_frame_rates(g[2], g[5], [g[6], g[7], g[8]], &alpha),
+        ),
     };
-    let w = moment / p.ball_inertia;
-    [g[3], g[4], g[5], acc[0], acc[1], acc[2], w.x, w.y, w.z]
+    [
+        g[3], g[4], g[5], acc[0], acc[1], acc[2], spin[0], spin[1], spin[2],
+    ]
 }
 
 /// The ball's race contacts at `motion`: on it from the inner race and the outer.
@@ -898,16 +962,24 @@ pub(super) fn cage_land_jacobian(p: &Params, cage: &Cage, motions: &Motions, blo
 
 /// A ball's chunk of the derivative from Cartesian rates to those of the cylindrical
 /// coordinates its state `y` is in: the centre's rates are `y`'s velocities, the velocities'
-/// the polar accelerations of the Cartesian acceleration ([`state::cylindrical_acceleration`]).
+/// the polar accelerations of the Cartesian acceleration ([`state::cylindrical_acceleration`]),
+/// the angular velocity's its orbit's-frame rates ([`state::orbit_frame_rates`]).
 fn to_cylindrical_rates(y: &[f64], d: &mut [f64]) {
-    use super::state::body::{POSITION, VELOCITY};
+    use super::state::body::{ANGULAR_VELOCITY, POSITION, VELOCITY};
     let a = Vector3::new(d[VELOCITY][0], d[VELOCITY][1], d[VELOCITY][2]);
-    let (p, v): ([f64; 3], [f64; 3]) = (
+    let alpha = Vector3::new(
+        d[ANGULAR_VELOCITY][0],
+        d[ANGULAR_VELOCITY][1],
+        d[ANGULAR_VELOCITY][2],
+    );
+    let (p, v, w): ([f64; 3], [f64; 3], [f64; 3]) = (
         y[POSITION].try_into().unwrap(),
         y[VELOCITY].try_into().unwrap(),
+        y[ANGULAR_VELOCITY].try_into().unwrap(),
     );
     d[POSITION].copy_from_slice(&v);
     d[VELOCITY].copy_from_slice(&state::cylindrical_acceleration(p, v, &a));
+    d[ANGULAR_VELOCITY].copy_from_slice(&state::orbit_frame_rates(p[2], v[2], w, &alpha));
 }
 
 /// The motions of the rings and the cage at one instant (stage 1's output).

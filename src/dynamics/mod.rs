@@ -341,6 +341,10 @@ fn wrap_azimuths(y: &mut [f64], balls: usize) -> bool {
     changed
 }
 
+/// The first trial step: far below the step either path settles on (the controller lengthens
+/// it up to fivefold a step).
+const INITIAL_STEP_S: f64 = 1e-8;
+
 /// The fast loop's integrator settings from the scenario, for a system of `balls` balls.
 pub fn integrator_settings(model: &Model, balls: usize) -> integrator::Settings {
     let i = &model.integrator;
@@ -374,7 +378,7 @@ pub fn integrator_settings(model: &Model, balls: usize) -> integrator::Settings 
         method,
         relative_tolerance: factor.iter().map(|f| f * i.relative_tolerance).collect(),
         absolute_tolerance,
-        initial_step: (1e-3 * i.max_step_s).max(i.min_step_s),
+        initial_step: INITIAL_STEP_S.min(i.max_step_s).max(i.min_step_s),
         min_step: i.min_step_s,
         max_step: i.max_step_s,
     }
@@ -406,18 +410,22 @@ pub fn describe_component(index: usize, balls: usize) -> String {
 /// The element and quantity a component of the flat state belongs to, the balls' centres in
 /// `coordinates`.
 pub fn describe_component_in(coordinates: BallCoordinates, index: usize, balls: usize) -> String {
-    const CYLINDRICAL: [&str; 6] = [
+    const CYLINDRICAL: [&str; BALL_LEN] = [
         "position x",
         "radius",
         "azimuth",
         "velocity x",
         "radial velocity",
         "azimuth rate",
+        "orientation w",
+        "orientation i",
+        "orientation j",
+        "orientation k",
+        "angular velocity x",
+        "angular velocity radial",
+        "angular velocity tangential",
     ];
-    if coordinates == BallCoordinates::Cylindrical
-        && index < balls * BALL_LEN
-        && index % BALL_LEN < 6
-    {
+    if coordinates == BallCoordinates::Cylindrical && index < balls * BALL_LEN {
         return format!(
             "ball {} {}",
             index / BALL_LEN,

@@ -191,15 +191,20 @@ impl Layout {
     }
 }
 
-/// How a ball's centre and its velocity are written in the flat vector: Cartesian
-/// `(x, y, z)`, `(x', y', z')` in the bearing frame, or cylindrical about the bearing axis,
-/// `(x, r, psi)`, `(x', r', psi')`, with `psi` the azimuth from +y about +x (so `y = r cos
-/// psi`, `z = r sin psi`). Cylindrical is the ball's natural frame (ADORE's): its orbit is
-/// `psi` at a nearly constant `r`, so the stiff approach of its contacts, along `x` and `r`,
-/// is not mixed with the orbit's curvature, as it is in Cartesian coordinates, where a
-/// straight step of length `v h` leaves the circle by `(v h)^2 / 2r`. The linearly implicit
-/// integrator needs that (see `dynamics/integrator/rosenbrock.rs`); the explicit ones keep
-/// Cartesian. Orientation and angular velocity are the same in both.
+/// How a ball's centre, its velocity and its angular velocity are written in the flat
+/// vector: Cartesian `(x, y, z)`, `(x', y', z')`, `omega` in the bearing frame; or
+/// cylindrical about the bearing axis, `(x, r, psi)`, `(x', r', psi')`, with `psi` the
+/// azimuth from +y about +x (so `y = r cos psi`, `z = r sin psi`), and `omega` in the
+/// orbit's frame `(e_x, e_r, e_theta)` at `psi`. Cylindrical is the ball's natural frame
+/// (ADORE's): its orbit is `psi` at a nearly constant `r`, so the stiff approach of its
+/// contacts, along `x` and `r`, is not mixed with the orbit's curvature, as it is in
+/// Cartesian coordinates, where a straight step of length `v h` leaves the circle by
+/// `(v h)^2 / 2r`; and its spin, nearly constant in the orbit's frame, is not turned with the
+/// orbit, as its bearing-frame components are (the stiff traction's Jacobian in them turns
+/// by the azimuth the ball has moved since it was formed: 0.27 rad over the 8 steps the fast
+/// path keeps it, which made the balls' spins set the step). The linearly implicit
+/// integrator needs both (see `dynamics/integrator/rosenbrock.rs`); the explicit ones keep
+/// Cartesian. The orientation is the same in both.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum BallCoordinates {
     Cartesian,
@@ -225,6 +230,33 @@ pub fn from_cylindrical(p: [f64; 3], v: [f64; 3]) -> (Vector3<f64>, Vector3<f64>
         Vector3::new(x, r * c, r * s),
         Vector3::new(v[0], v[1] * c - tangential * s, v[1] * s + tangential * c),
     )
+}
+
+/// The orbit's-frame components `(omega_x, omega_r, omega_theta)` of a bearing-frame
+/// `omega` at azimuth `psi` (`e_r = (0, cos psi, sin psi)`, `e_theta = (0, -sin psi, cos
+/// psi)`).
+pub fn to_orbit_frame(psi: f64, omega: &Vector3<f64>) -> [f64; 3] {
+    let (s, c) = psi.sin_cos();
+    [
+        omega.x,
+        omega.y * c + omega.z * s,
+        -omega.y * s + omega.z * c,
+    ]
+}
+
+/// The bearing-frame vector of orbit's-frame components `w` at azimuth `psi`.
+pub fn from_orbit_frame(psi: f64, w: [f64; 3]) -> Vector3<f64> {
+    let (s, c) = psi.sin_cos();
+    Vector3::new(w[0], w[1] * c - w[2] * s, w[1] * s + w[2] * c)
+}
+
+/// The rates of the orbit's-frame components `w` (at azimuth `psi`, turning at `psi'`) of a
+/// vector whose bearing-frame rate is `rate`: `w' = R^T rate - psi' e_x x w`, with `R` the
+/// turn by `psi` about `e_x` (`omega = R w`, so `omega' = R w' + psi' e_x x omega`: the
+/// transport theorem, e.g. Meriam & Kraige, *Dynamics*, §5/7).
+pub fn orbit_frame_rates(psi: f64, psi_rate: f64, w: [f64; 3], rate: &Vector3<f64>) -> [f64; 3] {
+    let [x, r, theta] = to_orbit_frame(psi, rate);
+    [x, r + psi_rate * w[2], theta - psi_rate * w[1]]
 }
 
 /// `(x'', r'', psi'')` of a centre at cylindrical `p` moving at `v` under the bearing-frame
@@ -402,8 +434,10 @@ impl State {
             );
             if coordinates == BallCoordinates::Cylindrical {
                 let (p, v) = to_cylindrical(&b.position, &b.velocity);
+                let w = to_orbit_frame(p[2], &b.angular_velocity);
                 y[layout.ball(j)][body::POSITION].copy_from_slice(&p);
                 y[layout.ball(j)][body::VELOCITY].copy_from_slice(&v);
+                y[layout.ball(j)][body::ANGULAR_VELOCITY].copy_from_slice(&w);
             }
         }
         let r = &self.inner_ring;
@@ -442,6 +476,10 @@ impl State {
                 (b.position, b.velocity) = from_cylindrical(
                     chunk[body::POSITION].try_into().unwrap(),
                     chunk[body::VELOCITY].try_into().unwrap(),
+                );
+                b.angular_velocity = from_orbit_frame(
+                    chunk[body::POSITION][2],
+                    chunk[body::ANGULAR_VELOCITY].try_into().unwrap(),
                 );
             }
         }
@@ -588,5 +626,44 @@ mod cylindrical {
             assert!((a.position - b.position).norm() < 1e-17);
             assert!((a.velocity - b.velocity).norm() < 1e-12);
         }
+    }
+
+    /// Reference: the transport theorem (Meriam & Kraige, *Dynamics*, §5/7). A vector fixed in
+    /// the bearing frame, seen from an orbit turning at `psi'`, has orbit's-frame rates
+    /// `-psi' e_x x w`; with a bearing-frame rate added, `R^T` of it more. Checked against
+    /// central differences of `to_orbit_frame` along `psi(t) = psi_0 + psi' t` (step 1e-7 s:
+    /// truncation about 1e-8 of the rates), to 1e-6 relative; the frames round-trip to 1e-15.
+    #[test]
+    fn orbit_frame_rates_are_the_transport_theorem() {
+        let (psi0, rate) = (2.3, 2856.0);
+        let omega = |t: f64| Vector3::new(18492.0, 4100.0 - 3.0e5 * t, -2500.0 + 7.0e5 * t);
+        let omega_rate = Vector3::new(0.0, -3.0e5, 7.0e5);
+        let dt = 1e-7;
+        let seen = |t: f64| to_orbit_frame(psi0 + rate * t, &omega(t));
+        let (plus, minus) = (seen(dt), seen(-dt));
+        let ours = orbit_frame_rates(psi0, rate, seen(0.0), &omega_rate);
+        for k in 0..3 {
+            let theirs = (plus[k] - minus[k]) / (2.0 * dt);
+            let scale = ours.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
+            assert!(
+                (ours[k] - theirs).abs() < 1e-6 * scale,
+                "component {k}: {} against {theirs}",
+                ours[k]
+            );
+        }
+        let back = from_orbit_frame(psi0, seen(0.0));
+        assert!((back - omega(0.0)).norm() < 1e-15 * omega(0.0).norm());
+        // A state packed in cylindrical coordinates holds a ball's spin in its orbit's frame
+        // and unpacks it as it was.
+        let mut state = State::at_rest(1);
+        state.balls[0].position = Vector3::new(0.0, 0.02 * psi0.cos(), 0.02 * psi0.sin());
+        state.balls[0].angular_velocity = omega(0.0);
+        let mut y = vec![0.0; dimension(1)];
+        state.pack_in(BallCoordinates::Cylindrical, &mut y);
+        let spin = &y[Layout::new(1).ball(0)][body::ANGULAR_VELOCITY];
+        assert_eq!(spin, seen(0.0).as_slice());
+        let mut back = state.clone();
+        back.unpack_in(BallCoordinates::Cylindrical, 0.0, &y);
+        assert!((back.balls[0].angular_velocity - omega(0.0)).norm() < 1e-15 * 2e4);
     }
 }

@@ -467,6 +467,8 @@ pub struct Integrator {
     pub absolute_tolerance_angle_rad: f64,
     pub absolute_tolerance_angular_velocity_rad_s: f64,
     pub min_step_s: f64,
+    /// A cap only: each path's error control sets its step (the resolved path's about 2.4
+    /// us, the fast path's about 13 us at the reference operating point).
     pub max_step_s: f64,
     /// `ros34pw2` only: the tolerances (relative and absolute) of every component but the
     /// balls' speeds of rotation are this many times the values above; 1 holds every
@@ -485,7 +487,7 @@ impl Default for Integrator {
             absolute_tolerance_angle_rad: 1e-6,
             absolute_tolerance_angular_velocity_rad_s: 1e-1,
             min_step_s: 1e-14,
-            max_step_s: 1e-5,
+            max_step_s: 1e-4,
             fast_path_tolerance_factor: 10.0,
         }
     }

@@ -135,6 +135,15 @@ pub trait OdeSystem {
         let _ = (t, y, w);
         Ok(())
     }
+
+    /// `W`, formed at an earlier state and kept, carried to the state `y` a step starts from
+    /// along a symmetry of the system (a turn of its parts about an axis they are symmetric
+    /// about, say), so that it stays close to `df/dy` over the steps it is kept; a W-method
+    /// allows any `W`. Called before each step that keeps `W`; carrying it to the state it
+    /// was formed or last carried at leaves it as it is. Default: nothing.
+    fn carry_jacobian(&mut self, y: &[f64], w: &mut Jacobian) {
+        let _ = (y, w);
+    }
 }
 
 /// The embedded Runge-Kutta pair.
@@ -369,7 +378,8 @@ impl Method {
 /// ROS34PW2 evaluates `W` afresh after this many accepted steps (and after a rejection of a
 /// step with an older one): a W-method keeps its order with any `W`, and a ball's contact
 /// stiffness changes over its passage through the load zone (a millisecond), not over a few
-/// steps of 5 to 10 us; the Jacobian costs about as much as three right-hand sides.
+/// steps of 10 to 20 us (what turns faster, the system carries: [`OdeSystem::carry_jacobian`]);
+/// the Jacobian costs about as much as three right-hand sides.
 const JACOBIAN_REUSE_STEPS: u32 = 8;
 
 /// Safety factor of the controller.
@@ -699,6 +709,9 @@ impl Integrator {
             && next_target.is_none_or(|end| end > t))
         .then(|| next_target.map_or(self.h, |end| self.trial_length(self.h, t, end).0))
         .map(|h_try| h_try * rosenbrock::ROS34PW2.gamma);
+        if self.settings.method == Method::Ros34pw2 && self.w_valid {
+            system.carry_jacobian(y, &mut self.jacobian);
+        }
         let jacobian = &mut self.jacobian;
         system
             .derivative_alongside(t, y, &mut self.k[..n], &mut || {

@@ -21,6 +21,17 @@
 //! of the stiffest mode. The tests check the order (3 with the exact, a zero and a wrong `W`)
 //! and the damping of a stiff mode at steps far beyond an explicit method's limit.
 //!
+//! **A kept `W` must still resemble `df/dy`.** The order holds with any `W`, but the error
+//! constant of a stiff component grows with `h |J - W|`: a `W` whose stiff block has turned
+//! away from the Jacobian's makes the error of that component, and so the step, as if it were
+//! explicit. Kept for 8 steps, the bearing's blocks would turn with the motion: each ball's
+//! spin with its orbit (0.27 rad) and the cage's land contact with its whirl (0.7 rad). So
+//! the balls' spins are held in their orbits' frames (`state::BallCoordinates`) and the
+//! system carries the cage's block along its whirl before every step that keeps `W`
+//! (`OdeSystem::carry_jacobian`); at the reference operating point the steps fell from 111 to
+//! 74 a revolution, and the answers the cage's speeds set (pocket and land wear) moved back
+//! within their spread of the resolved path's (README, "What sets the fast path's step").
+//!
 //! **The filtered error estimate.** The embedded solution of order 2 is not L-stable: on
 //! `y' = λ y` with the exact `W` its stability function tends to `R̂(∞) = -0.478` (computed
 //! from the tableau), where the solution's `R(∞) = 0`. So the raw estimate
