@@ -118,6 +118,7 @@ fn energy_drift(rtol: f64, revolutions: f64) -> f64 {
         initial_step: 1e-8,
         min_step: 1e-14,
         max_step: 1e-5,
+        vectors: Vec::new(),
     };
     let mut solver = integrator::Integrator::new(settings, n);
     let mut equations = Equations::new(params, &setup.start);

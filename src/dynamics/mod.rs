@@ -381,6 +381,10 @@ pub fn integrator_settings(model: &Model, balls: usize) -> integrator::Settings 
         initial_step: INITIAL_STEP_S.min(i.max_step_s).max(i.min_step_s),
         min_step: i.min_step_s,
         max_step: i.max_step_s,
+        vectors: match method {
+            integrator::Method::Ros34pw2 => state::ball_spin_vectors(balls).collect(),
+            integrator::Method::Rkf45 | integrator::Method::Dopri5 => Vec::new(),
+        },
     }
 }
 

@@ -287,6 +287,17 @@ pub fn ball_speed_components(balls: usize) -> impl Iterator<Item = usize> {
     })
 }
 
+/// Where each ball's angular velocity starts in the flat vector: the fast path's error norm
+/// holds it as a vector (`atol + rtol |omega|` for each of its components), since a slip speed
+/// takes the spin's error whole in whatever direction it lies (`(r x delta omega)`, `r` the
+/// ball's radius to the contact): written component by component in the orbit's frame, the
+/// small tangential component would be held to the absolute tolerance alone, 0.1 rad/s,
+/// where the axial one is held to 1.9 rad/s, for no answer's sake.
+pub fn ball_spin_vectors(balls: usize) -> impl Iterator<Item = usize> {
+    let layout = Layout::new(balls);
+    (0..balls).map(move |j| layout.ball(j).start + body::ANGULAR_VELOCITY.start)
+}
+
 /// What kind of quantity a component of the flat vector is (for its absolute tolerance).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Kind {

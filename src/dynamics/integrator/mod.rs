@@ -42,7 +42,10 @@
 //! Hairer's scaled RMS norm (HNW I, §II.4, "Automatic step size control"):
 //! `err = sqrt( (1/n) Σ_i (e_i / sc_i)^2 )`, `sc_i = atol_i + rtol_i · max(|y_i|, |y_new_i|)`,
 //! where `e_i = h Σ_j (b_j - b̂_j) k_j,i` is the embedded error estimate (in the unit of
-//! component `i`). A trial step is accepted when `err ≤ 1`.
+//! component `i`). A trial step is accepted when `err ≤ 1`. Components the settings hold as a
+//! vector ([`Settings::vectors`]) scale by the vector's magnitude instead of their own,
+//! `sc_i = atol_i + rtol_i · max(|v|, |v_new|)`, so that their tolerance does not depend on
+//! the frame they are written in (a component near zero is not held tighter than the others).
 //!
 //! # Step-size control
 //!
@@ -198,6 +201,9 @@ pub struct Settings {
     pub min_step: f64,
     /// Largest step, s.
     pub max_step: f64,
+    /// The first components of triples held as vectors in the error norm: each of a triple's
+    /// relative tolerances scales with the triple's Euclidean norm (module documentation).
+    pub vectors: Vec<usize>,
 }
 
 /// Why [`Integrator::step`] could not take a step. `t` and `y` are left at the start of the
@@ -419,6 +425,8 @@ pub struct Integrator {
     y_stage: Vec<f64>,
     /// The trial's new state.
     y_new: Vec<f64>,
+    /// Each component's magnitude for its error scale (the error norm's scratch).
+    magnitude: Vec<f64>,
     /// `Σ_j e_j k_j` of the trial (times `h` = the error estimate).
     err_acc: Vec<f64>,
     /// `k_0` holds `f(k0_t, y)` for the current state.
@@ -454,6 +462,7 @@ impl Integrator {
             k: vec![0.0; stages * dimension],
             y_stage: vec![0.0; dimension],
             y_new: vec![0.0; dimension],
+            magnitude: vec![0.0; dimension],
             err_acc: vec![0.0; dimension],
             k0_valid: false,
             k0_t: f64::NAN,
@@ -806,8 +815,16 @@ impl Integrator {
 
     /// The scaled RMS norm of the error estimate `h err_acc` of the trial `y -> y_new`
     /// (module documentation), or the first non-finite component.
-    fn error_norm(&self, y: &[f64], h: f64) -> Trial {
+    fn error_norm(&mut self, y: &[f64], h: f64) -> Trial {
         let n = self.dimension;
+        let magnitude = &mut self.magnitude;
+        for ((m, a), b) in magnitude.iter_mut().zip(y).zip(&self.y_new) {
+            *m = a.abs().max(b.abs());
+        }
+        for &v in &self.settings.vectors {
+            let norm = |x: &[f64]| x[v..v + 3].iter().map(|c| c * c).sum::<f64>().sqrt();
+            magnitude[v..v + 3].fill(norm(y).max(norm(&self.y_new)));
+        }
         let rtol = &self.settings.relative_tolerance;
         let atol = &self.settings.absolute_tolerance;
         let mut sum = 0.0;
@@ -825,7 +842,7 @@ impl Integrator {
                 continue;
             }
             controlled += 1;
-            let sc = atol[i] + rtol[i] * y[i].abs().max(yn.abs());
+            let sc = atol[i] + rtol[i] * magnitude[i];
             let ratio = (h * self.err_acc[i]).abs() / sc;
             if ratio > worst_ratio {
                 worst_ratio = ratio;
@@ -838,7 +855,7 @@ impl Integrator {
             // Overflow of the estimate (finite stages, enormous step): a non-finite error.
             let component = (0..n)
                 .find(|&i| {
-                    let sc = atol[i] + rtol[i] * y[i].abs().max(self.y_new[i].abs());
+                    let sc = atol[i] + rtol[i] * magnitude[i];
                     let r = (h * self.err_acc[i]).abs() / sc;
                     !(r * r).is_finite()
                 })
@@ -974,6 +991,7 @@ mod tests {
             initial_step: 1e-3,
             min_step: 1e-12,
             max_step: 1e3,
+            vectors: Vec::new(),
         }
     }
 
@@ -1000,6 +1018,77 @@ mod tests {
     }
 
     const METHODS: [Method; 2] = [Method::Rkf45, Method::Dopri5];
+
+    /// `y' = omega x y`: a vector turning at `omega`.
+    struct Turning {
+        omega: [f64; 3],
+    }
+    impl OdeSystem for Turning {
+        type Error = std::convert::Infallible;
+        fn dimension(&self) -> usize {
+            3
+        }
+        fn derivative(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), Self::Error> {
+            let w = self.omega;
+            dy[0] = w[1] * y[2] - w[2] * y[1];
+            dy[1] = w[2] * y[0] - w[0] * y[2];
+            dy[2] = w[0] * y[1] - w[1] * y[0];
+            Ok(())
+        }
+    }
+
+    /// A vector held as one (`Settings::vectors`) is held alike in any frame: the same turning
+    /// vector written in a frame turned by 0.6 rad about `(1, 2, 2)/3` takes the same steps,
+    /// every one within 1e-9 relative of the first frame's (rounding only). Held component by
+    /// component, the steps depend on the frame (the test fails if they do not differ by more
+    /// than 1e-3 somewhere: what the grouping is for). Both methods' norms, and ROS34PW2's.
+    #[test]
+    fn a_vector_held_as_one_takes_the_same_steps_in_any_frame() {
+        let turn = nalgebra::Rotation3::from_axis_angle(
+            &nalgebra::Unit::new_normalize(nalgebra::Vector3::new(1.0, 2.0, 2.0)),
+            0.6,
+        );
+        let (omega, start) = (
+            nalgebra::Vector3::new(0.0, 0.3, 2.0),
+            nalgebra::Vector3::new(1.0, 0.0, 0.05),
+        );
+        let steps_in = |method: Method, frame: &nalgebra::Rotation3<f64>, vectors: Vec<usize>| {
+            let (w, y0) = (frame * omega, frame * start);
+            let mut settings = settings(method, 1e-6, &[1e-9; 3]);
+            settings.vectors = vectors;
+            let mut integ = Integrator::new(settings, 3);
+            let mut sys = Turning {
+                omega: [w.x, w.y, w.z],
+            };
+            let (mut t, mut y) = (0.0, [y0.x, y0.y, y0.z]);
+            let mut steps = Vec::new();
+            while t < 10.0 {
+                steps.push(integ.step(&mut sys, &mut t, &mut y, 10.0).unwrap());
+            }
+            steps
+        };
+        let identity = nalgebra::Rotation3::identity();
+        for method in [Method::Rkf45, Method::Dopri5, Method::Ros34pw2] {
+            let (a, b) = (
+                steps_in(method, &identity, vec![0]),
+                steps_in(method, &turn, vec![0]),
+            );
+            assert_eq!(a.len(), b.len(), "{method:?}: step counts");
+            for (i, (x, y)) in a.iter().zip(&b).enumerate() {
+                assert!((x - y).abs() < 1e-9 * x, "{method:?} step {i}: {x} vs {y}");
+            }
+            let (c, d) = (
+                steps_in(method, &identity, Vec::new()),
+                steps_in(method, &turn, Vec::new()),
+            );
+            let differs =
+                c.len() != d.len() || c.iter().zip(&d).any(|(x, y)| (x - y).abs() > 1e-3 * x);
+            assert!(
+                differs,
+                "{method:?}: component by component, the frame did not matter"
+            );
+        }
+    }
 
     /// y' = -lambda y, which the system refuses to evaluate below zero (as the bearing refuses
     /// a ball out of its groove): an explicit step with `h lambda` beyond its stability limit
@@ -1444,6 +1533,7 @@ mod tests {
                         initial_step: 1e-6,
                         min_step: 1e-14,
                         max_step: 1e-3,
+                        vectors: Vec::new(),
                     },
                     2,
                 );
@@ -1862,6 +1952,7 @@ mod tests {
                     initial_step: 1e-3,
                     min_step: 1e-3,
                     max_step: 1e-3,
+                    vectors: Vec::new(),
                 },
                 n,
             );

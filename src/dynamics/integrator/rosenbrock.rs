@@ -762,6 +762,7 @@ mod convergence {
             initial_step: 1e-3,
             min_step: 1e-12,
             max_step: 1.0,
+            vectors: Vec::new(),
         }
     }
 
