@@ -39,7 +39,7 @@
 //! | geometry | [`geometry`] | cage meshes: generation, OBJ, validation, growth to speed (`at_speed`), the pocket query (`queries/`, the only code that names parry3d), the land's face search (`land_faces`), azimuth sectors |
 //! | interfaces | [`interfaces`] | one module per contact interface (`ball_race`, `ball_pocket`, `cage_land`): contact geometry -> law -> forces, moments, power, wear severity; the shared kinematics (`motion`) |
 //! | start | [`quasi_static`] | Jones-Harris equilibrium of balls and inner ring, the fast loop's starting state |
-//! | fast loop | [`dynamics`] | the state (`state`, with the balls' Cartesian or cylindrical coordinates), the right-hand side stage by stage and its Jacobian blocks (`equations`), its contacts as tasks shared with a helper thread (`contact_tasks`), the integrators (`integrator/`: the explicit pairs, the linearly implicit fast path in `integrator/rosenbrock.rs`), the run loop, and what it hands its observers (`observe`) |
+//! | fast loop | [`dynamics`] | the state (`state`, with the balls' Cartesian or cylindrical coordinates, their spins then in their orbits' frames), the right-hand side stage by stage and its Jacobian blocks (`equations`), its contacts as tasks shared with a helper thread (`contact_tasks`), the integrators (`integrator/`: the explicit pairs, the linearly implicit fast path in `integrator/rosenbrock.rs`), the run loop, and what it hands its observers (`observe`) |
 //! | observers | [`wear`], [`stability`] | time-averaged wear rates and their convergence (`wear::rates`), wear maps on the meshes (`wear::map`); the cage's stability metrics, regime and verdict (`stability::regime`), and its force balance in the whirl's frame with the pocket forces' and orbital speeds' patterns round the load (`stability::force_balance`) |
 //! | a run | [`observed`] | a fast-loop run with every standard observer (`run_observed`), the summary statistics, the typed `summary.json` of `dynamics`, the fast path's accuracy guard against the resolved model (`accuracy_guard`) |
 //! | slow loop | [`cosim`] | wear epochs over the duty cycle (segments in order, or each evaluated every epoch and their wear averaged over the cycle: `cosim/runs.rs` runs an epoch's fast loops, side by side on rayon's threads), material removal, clearances, life and each criterion's crossing (`cosim/life.rs`), instability onset, checkpoints |
@@ -76,7 +76,8 @@
 //!   Rosenbrock-W method and its bordered block solve in `integrator/rosenbrock.rs`), selected
 //!   by `integrator.method` in the scenario (`dynamics::integrator_settings`; the coordinates of
 //!   the balls each method integrates in, `dynamics::ball_coordinates`). The Jacobian blocks the
-//!   linearly implicit method uses are `Equations::jacobian` in `dynamics/equations.rs`.
+//!   linearly implicit method uses are `Equations::jacobian` in `dynamics/equations.rs`, and
+//!   how a kept one follows the cage's whirl `Equations::carry_jacobian` there.
 //! - **a stage of the right-hand side**: `dynamics/equations.rs`; the state's packing in
 //!   `dynamics/state.rs` (`Layout`, the only place that knows the offsets).
 //!
