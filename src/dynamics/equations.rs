@@ -22,8 +22,10 @@
 //! For the fast path's linearly implicit integrator, [`Equations`] also gives the Jacobian of
 //! the stiff part (`jacobian_structure`, `jacobian`): each ball's race contacts over its
 //! centre, velocity and angular velocity, bordered by the inner ring, and the cage's land
-//! contact over the cage's, by forward differences; and it can hold the balls' centres in
-//! cylindrical coordinates ([`Equations::in_coordinates`], [`BallCoordinates`]).
+//! contact over the cage's, by forward differences, the cage's block carried along its whirl
+//! while it is kept (`carry_jacobian`); and it can hold the balls' centres in cylindrical
+//! coordinates and their spins in their orbits' frames ([`Equations::in_coordinates`],
+//! [`BallCoordinates`]).
 //!
 //! The derivative is written through [`super::state::Layout`] and the body/ring packers, never
 //! by raw offsets. The last evaluation's contact outputs stay in [`Equations::contacts`],
@@ -606,8 +608,12 @@ impl super::integrator::OdeSystem for Equations<'_> {
     /// bearing axis, so `df/dy` there is the one at the earlier azimuth turned by the angle
     /// between (`T B T^T`, `T` the turn about `e_x` of each of the block's three vectors).
     /// The cage whirls at about 2.3 times its speed (6.7e3 rad/s at the reference operating
-    /// point): 0.7 rad over the 8 steps `W` is kept. The balls' blocks need no carrying: their
-    /// components are in their orbits' frames ([`BallCoordinates::Cylindrical`]).
+    /// point): 0.7 rad over the 8 steps `W` is kept. The balls' own blocks need no carrying:
+    /// their components are in their orbits' frames ([`BallCoordinates::Cylindrical`]). Their
+    /// couplings to the inner ring, in the ring's bearing-frame components, do turn with each
+    /// ball's orbit (0.27 rad over the 8 steps) and are not carried: the ring's own block, the
+    /// sum over every ball, does not turn, and what carrying the couplings would gain is not
+    /// measured.
     fn carry_jacobian(&mut self, y: &[f64], w: &mut Jacobian) {
         let azimuth = cage_azimuth(self.params, y);
         let turn = azimuth - self.cage_block_azimuth;

@@ -342,7 +342,8 @@ fn wrap_azimuths(y: &mut [f64], balls: usize) -> bool {
 }
 
 /// The first trial step: far below the step either path settles on (the controller lengthens
-/// it up to fivefold a step).
+/// it up to fivefold a step). At the default `max_step_s` the same as the earlier rule, a
+/// thousandth of the cap; with a smaller cap it no longer shrinks with it.
 const INITIAL_STEP_S: f64 = 1e-8;
 
 /// The fast loop's integrator settings from the scenario, for a system of `balls` balls.
@@ -411,8 +412,8 @@ pub fn describe_component(index: usize, balls: usize) -> String {
     describe_component_in(BallCoordinates::Cartesian, index, balls)
 }
 
-/// The element and quantity a component of the flat state belongs to, the balls' centres in
-/// `coordinates`.
+/// The element and quantity a component of the flat state belongs to, the balls' centres (and,
+/// cylindrical, their spins) in `coordinates`.
 pub fn describe_component_in(coordinates: BallCoordinates, index: usize, balls: usize) -> String {
     const CYLINDRICAL: [&str; BALL_LEN] = [
         "position x",

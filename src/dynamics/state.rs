@@ -432,7 +432,8 @@ impl State {
         self.pack_in(BallCoordinates::Cartesian, y);
     }
 
-    /// Write into the flat vector `y`, the balls' centres in `coordinates`.
+    /// Write into the flat vector `y`, the balls' centres (and, cylindrical, their spins) in
+    /// `coordinates`.
     pub fn pack_in(&self, coordinates: BallCoordinates, y: &mut [f64]) {
         let layout = Layout::new(self.balls.len());
         for (j, b) in self.balls.iter().enumerate() {
@@ -476,7 +477,8 @@ impl State {
         self.unpack_in(BallCoordinates::Cartesian, time, y);
     }
 
-    /// Read from the flat vector `y`, the balls' centres in `coordinates`.
+    /// Read from the flat vector `y`, the balls' centres (and, cylindrical, their spins) in
+    /// `coordinates`.
     pub fn unpack_in(&mut self, coordinates: BallCoordinates, time: f64, y: &[f64]) {
         self.time = time;
         let layout = Layout::new(self.balls.len());

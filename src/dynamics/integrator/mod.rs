@@ -142,8 +142,10 @@ pub trait OdeSystem {
     /// `W`, formed at an earlier state and kept, carried to the state `y` a step starts from
     /// along a symmetry of the system (a turn of its parts about an axis they are symmetric
     /// about, say), so that it stays close to `df/dy` over the steps it is kept; a W-method
-    /// allows any `W`. Called before each step that keeps `W`; carrying it to the state it
-    /// was formed or last carried at leaves it as it is. Default: nothing.
+    /// allows any `W`. Called at every evaluation of a step's start while `W` is kept (and so
+    /// before every step that keeps it; a retried trial starts where its `W` was carried);
+    /// carrying it to the state it was formed or last carried at leaves it as it is. Default:
+    /// nothing.
     fn carry_jacobian(&mut self, y: &[f64], w: &mut Jacobian) {
         let _ = (y, w);
     }
@@ -490,7 +492,7 @@ impl Integrator {
     ///
     /// # Panics
     /// If `y.len()` or the number of absolute or relative tolerances differs from the dimension
-    /// given to [`Integrator::new`].
+    /// given to [`Integrator::new`], or a [`Settings::vectors`] triple reaches past it.
     pub fn step<S: OdeSystem>(
         &mut self,
         system: &mut S,
@@ -513,6 +515,10 @@ impl Integrator {
             self.settings.relative_tolerance.len(),
             n,
             "number of relative tolerances differs from the integrator's dimension"
+        );
+        assert!(
+            self.settings.vectors.iter().all(|&v| v + 3 <= n),
+            "a vector of the error norm reaches past the integrator's dimension"
         );
         let t0 = *t;
         if t_end <= t0 || t_end.is_nan() {

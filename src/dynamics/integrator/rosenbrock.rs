@@ -29,7 +29,7 @@
 //! the balls' spins are held in their orbits' frames (`state::BallCoordinates`) and the
 //! system carries the cage's block along its whirl before every step that keeps `W`
 //! (`OdeSystem::carry_jacobian`); at the reference operating point the steps fell from 111 to
-//! 74 a revolution, and the answers the cage's speeds set (pocket and land wear) moved back
+//! 73 a revolution, and the answers the cage's speeds set (pocket and land wear) moved back
 //! within their spread of the resolved path's (README, "What sets the fast path's step").
 //!
 //! **The filtered error estimate.** The embedded solution of order 2 is not L-stable: on
