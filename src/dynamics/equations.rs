@@ -690,18 +690,15 @@ fn stiff_steps(p: &Params, coordinates: BallCoordinates, g: &[f64; 9]) -> [f64; 
 
 /// A ball's motion from its stiff components `g` in `coordinates`.
 fn stiff_motion(coordinates: BallCoordinates, g: &[f64; 9]) -> BallMotion {
-    let (position, velocity) = match coordinates {
+    let (position, velocity, angular_velocity) = match coordinates {
         BallCoordinates::Cartesian => (
             Vector3::new(g[0], g[1], g[2]),
             Vector3::new(g[3], g[4], g[5]),
+            Vector3::new(g[6], g[7], g[8]),
         ),
         BallCoordinates::Cylindrical => {
-            state::from_cylindrical([g[0], g[1], g[2]], [g[3], g[4], g[5]])
+            state::from_cylindrical([g[0], g[1], g[2]], [g[3], g[4], g[5]], [g[6], g[7], g[8]])
         }
-    };
-    let angular_velocity = match coordinates {
-        BallCoordinates::Cartesian => Vector3::new(g[6], g[7], g[8]),
-        BallCoordinates::Cylindrical => state::from_orbit_frame(g[2], [g[6], g[7], g[8]]),
     };
     BallMotion {
         position,
@@ -722,9 +719,12 @@ fn stiff_rates(
     let alpha = moment / p.ball_inertia;
     let (acc, spin) = match coordinates {
         BallCoordinates::Cartesian => ([a.x, a.y, a.z], [alpha.x, alpha.y, alpha.z]),
-        BallCoordinates::Cylindrical => (
-            state::cylindrical_acceleration([g[0], g[1], g[2]], [g[3], g[4], g[5]], &a),
-            state::orbit_frame_rates(g[2], g[5], [g[6], g[7], g[8]], &alpha),
+        BallCoordinates::Cylindrical => state::cylindrical_rates(
+            [g[0], g[1], g[2]],
+            [g[3], g[4], g[5]],
+            [g[6], g[7], g[8]],
+            &a,
+            &alpha,
         ),
     };
     [
@@ -968,8 +968,8 @@ pub(super) fn cage_land_jacobian(p: &Params, cage: &Cage, motions: &Motions, blo
 
 /// A ball's chunk of the derivative from Cartesian rates to those of the cylindrical
 /// coordinates its state `y` is in: the centre's rates are `y`'s velocities, the velocities'
-/// the polar accelerations of the Cartesian acceleration ([`state::cylindrical_acceleration`]),
-/// the angular velocity's its orbit's-frame rates ([`state::orbit_frame_rates`]).
+/// the polar accelerations of the Cartesian acceleration and the angular velocity's its
+/// orbit's-frame rates ([`state::cylindrical_rates`]).
 fn to_cylindrical_rates(y: &[f64], d: &mut [f64]) {
     use super::state::body::{ANGULAR_VELOCITY, POSITION, VELOCITY};
     let a = Vector3::new(d[VELOCITY][0], d[VELOCITY][1], d[VELOCITY][2]);
@@ -983,9 +983,10 @@ fn to_cylindrical_rates(y: &[f64], d: &mut [f64]) {
         y[VELOCITY].try_into().unwrap(),
         y[ANGULAR_VELOCITY].try_into().unwrap(),
     );
+    let (acceleration, spin) = state::cylindrical_rates(p, v, w, &a, &alpha);
     d[POSITION].copy_from_slice(&v);
-    d[VELOCITY].copy_from_slice(&state::cylindrical_acceleration(p, v, &a));
-    d[ANGULAR_VELOCITY].copy_from_slice(&state::orbit_frame_rates(p[2], v[2], w, &alpha));
+    d[VELOCITY].copy_from_slice(&acceleration);
+    d[ANGULAR_VELOCITY].copy_from_slice(&spin);
 }
 
 /// The motions of the rings and the cage at one instant (stage 1's output).

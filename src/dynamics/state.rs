@@ -211,67 +211,93 @@ pub enum BallCoordinates {
     Cylindrical,
 }
 
-/// `(x, r, psi)`, `(x', r', psi')` of a centre at `p` moving at `v`.
-pub fn to_cylindrical(p: &Vector3<f64>, v: &Vector3<f64>) -> ([f64; 3], [f64; 3]) {
-    let r = p.y.hypot(p.z);
-    let psi = p.z.atan2(p.y);
-    let (s, c) = psi.sin_cos();
-    let radial = v.y * c + v.z * s;
-    let tangential = -v.y * s + v.z * c;
-    ([p.x, r, psi], [v.x, radial, tangential / r])
+/// The turn by an azimuth `psi` about `e_x`, which takes the bearing frame's `e_y`, `e_z` to
+/// the orbit's `e_r = (0, cos psi, sin psi)`, `e_theta = (0, -sin psi, cos psi)`: one sine
+/// and cosine for every vector of a ball at `psi`.
+#[derive(Debug, Clone, Copy)]
+struct OrbitFrame {
+    sin: f64,
+    cos: f64,
 }
 
-/// The centre and velocity of cylindrical `(x, r, psi)`, `(x', r', psi')`.
-pub fn from_cylindrical(p: [f64; 3], v: [f64; 3]) -> (Vector3<f64>, Vector3<f64>) {
-    let [x, r, psi] = p;
-    let (s, c) = psi.sin_cos();
-    let tangential = r * v[2];
+impl OrbitFrame {
+    fn at(psi: f64) -> Self {
+        let (sin, cos) = psi.sin_cos();
+        Self { sin, cos }
+    }
+
+    /// The components `(along e_x, e_r, e_theta)` of a bearing-frame vector.
+    fn components(self, v: &Vector3<f64>) -> [f64; 3] {
+        let (s, c) = (self.sin, self.cos);
+        [v.x, v.y * c + v.z * s, -v.y * s + v.z * c]
+    }
+
+    /// The bearing-frame vector of components `w` along `(e_x, e_r, e_theta)`.
+    fn vector(self, w: [f64; 3]) -> Vector3<f64> {
+        let (s, c) = (self.sin, self.cos);
+        Vector3::new(w[0], w[1] * c - w[2] * s, w[1] * s + w[2] * c)
+    }
+}
+
+/// `(x, r, psi)`, `(x', r', psi')` of a centre at `p` moving at `v`, and the orbit's-frame
+/// components of its angular velocity `omega` ([`BallCoordinates`]).
+pub fn to_cylindrical(
+    p: &Vector3<f64>,
+    v: &Vector3<f64>,
+    omega: &Vector3<f64>,
+) -> ([f64; 3], [f64; 3], [f64; 3]) {
+    let r = p.y.hypot(p.z);
+    let psi = p.z.atan2(p.y);
+    let frame = OrbitFrame::at(psi);
+    let [_, radial, tangential] = frame.components(v);
     (
-        Vector3::new(x, r * c, r * s),
-        Vector3::new(v[0], v[1] * c - tangential * s, v[1] * s + tangential * c),
+        [p.x, r, psi],
+        [v.x, radial, tangential / r],
+        frame.components(omega),
     )
 }
 
-/// The orbit's-frame components `(omega_x, omega_r, omega_theta)` of a bearing-frame
-/// `omega` at azimuth `psi` (`e_r = (0, cos psi, sin psi)`, `e_theta = (0, -sin psi, cos
-/// psi)`).
-pub fn to_orbit_frame(psi: f64, omega: &Vector3<f64>) -> [f64; 3] {
-    let (s, c) = psi.sin_cos();
-    [
-        omega.x,
-        omega.y * c + omega.z * s,
-        -omega.y * s + omega.z * c,
-    ]
+/// The centre, velocity and angular velocity of cylindrical `(x, r, psi)`, `(x', r', psi')`
+/// and orbit's-frame spin `w`.
+pub fn from_cylindrical(
+    p: [f64; 3],
+    v: [f64; 3],
+    w: [f64; 3],
+) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>) {
+    let [x, r, psi] = p;
+    let frame = OrbitFrame::at(psi);
+    (
+        frame.vector([x, r, 0.0]),
+        frame.vector([v[0], v[1], r * v[2]]),
+        frame.vector(w),
+    )
 }
 
-/// The bearing-frame vector of orbit's-frame components `w` at azimuth `psi`.
-pub fn from_orbit_frame(psi: f64, w: [f64; 3]) -> Vector3<f64> {
-    let (s, c) = psi.sin_cos();
-    Vector3::new(w[0], w[1] * c - w[2] * s, w[1] * s + w[2] * c)
-}
-
-/// The rates of the orbit's-frame components `w` (at azimuth `psi`, turning at `psi'`) of a
-/// vector whose bearing-frame rate is `rate`: `w' = R^T rate - psi' e_x x w`, with `R` the
-/// turn by `psi` about `e_x` (`omega = R w`, so `omega' = R w' + psi' e_x x omega`: the
-/// transport theorem, e.g. Meriam & Kraige, *Dynamics*, §5/7).
-pub fn orbit_frame_rates(psi: f64, psi_rate: f64, w: [f64; 3], rate: &Vector3<f64>) -> [f64; 3] {
-    let [x, r, theta] = to_orbit_frame(psi, rate);
-    [x, r + psi_rate * w[2], theta - psi_rate * w[1]]
-}
-
-/// `(x'', r'', psi'')` of a centre at cylindrical `p` moving at `v` under the bearing-frame
-/// acceleration `a`: `x'' = a_x`, `r'' = a . e_r + r psi'^2`, `psi'' = (a . e_theta - 2 r'
-/// psi') / r` (the polar-coordinate kinematics, e.g. Meriam & Kraige, *Dynamics*, §2/6).
-pub fn cylindrical_acceleration(p: [f64; 3], v: [f64; 3], a: &Vector3<f64>) -> [f64; 3] {
+/// The rates of a ball's cylindrical coordinates at `p`, moving at `v`, spinning at
+/// orbit's-frame `w`, under the bearing-frame acceleration `a` and angular acceleration
+/// `alpha`: `(x'', r'', psi'')` by the polar-coordinate kinematics, `x'' = a_x`, `r'' = a . e_r
+/// + r psi'^2`, `psi'' = (a . e_theta - 2 r' psi') / r` (e.g. Meriam & Kraige, *Dynamics*,
+/// §2/6), and `w' = R^T alpha - psi' e_x x w` by the transport theorem, `R` the turn by `psi`
+/// about `e_x` (`omega = R w`, so `omega' = R w' + psi' e_x x omega`; Meriam & Kraige, §5/7).
+pub fn cylindrical_rates(
+    p: [f64; 3],
+    v: [f64; 3],
+    w: [f64; 3],
+    a: &Vector3<f64>,
+    alpha: &Vector3<f64>,
+) -> ([f64; 3], [f64; 3]) {
     let [_, r, psi] = p;
-    let (s, c) = psi.sin_cos();
-    let radial = a.y * c + a.z * s;
-    let tangential = -a.y * s + a.z * c;
-    [
-        a.x,
-        radial + r * v[2] * v[2],
-        (tangential - 2.0 * v[1] * v[2]) / r,
-    ]
+    let frame = OrbitFrame::at(psi);
+    let [ax, radial, tangential] = frame.components(a);
+    let [spin_x, spin_r, spin_theta] = frame.components(alpha);
+    (
+        [
+            ax,
+            radial + r * v[2] * v[2],
+            (tangential - 2.0 * v[1] * v[2]) / r,
+        ],
+        [spin_x, spin_r + v[2] * w[2], spin_theta - v[2] * w[1]],
+    )
 }
 
 /// The components of the flat vector, balls in cylindrical coordinates, that are the balls'
@@ -445,8 +471,7 @@ impl State {
                 &b.angular_velocity,
             );
             if coordinates == BallCoordinates::Cylindrical {
-                let (p, v) = to_cylindrical(&b.position, &b.velocity);
-                let w = to_orbit_frame(p[2], &b.angular_velocity);
+                let (p, v, w) = to_cylindrical(&b.position, &b.velocity, &b.angular_velocity);
                 y[layout.ball(j)][body::POSITION].copy_from_slice(&p);
                 y[layout.ball(j)][body::VELOCITY].copy_from_slice(&v);
                 y[layout.ball(j)][body::ANGULAR_VELOCITY].copy_from_slice(&w);
@@ -486,12 +511,9 @@ impl State {
             let chunk = &y[layout.ball(j)];
             (b.position, b.velocity, b.orientation, b.angular_velocity) = get_body(chunk);
             if coordinates == BallCoordinates::Cylindrical {
-                (b.position, b.velocity) = from_cylindrical(
+                (b.position, b.velocity, b.angular_velocity) = from_cylindrical(
                     chunk[body::POSITION].try_into().unwrap(),
                     chunk[body::VELOCITY].try_into().unwrap(),
-                );
-                b.angular_velocity = from_orbit_frame(
-                    chunk[body::POSITION][2],
                     chunk[body::ANGULAR_VELOCITY].try_into().unwrap(),
                 );
             }
@@ -614,15 +636,21 @@ mod cylindrical {
     #[test]
     fn polar_kinematics_of_a_circular_orbit_and_round_trips() {
         let (r, psi, rate) = (0.0214, 2.3, 2800.0);
-        let (p, v) = from_cylindrical([1e-4, r, psi], [0.01, 0.0, rate]);
+        let (p, v, _) = from_cylindrical([1e-4, r, psi], [0.01, 0.0, rate], [0.0; 3]);
         let e_r = Vector3::new(0.0, psi.cos(), psi.sin());
         let a = -r * rate * rate * e_r;
-        let [x2, r2, psi2] = cylindrical_acceleration([1e-4, r, psi], [0.01, 0.0, rate], &a);
+        let ([x2, r2, psi2], _) = cylindrical_rates(
+            [1e-4, r, psi],
+            [0.01, 0.0, rate],
+            [0.0; 3],
+            &a,
+            &Vector3::zeros(),
+        );
         assert_eq!(x2, 0.0);
         assert!(r2.abs() < 1e-9 * r * rate * rate, "r'' = {r2}");
         assert!(psi2.abs() < 1e-9 * rate * rate, "psi'' = {psi2}");
-        let (c, w) = to_cylindrical(&p, &Vector3::new(0.3, -2.0, 7.5));
-        let (p2, v2) = from_cylindrical(c, w);
+        let (c, w, spin) = to_cylindrical(&p, &Vector3::new(0.3, -2.0, 7.5), &Vector3::zeros());
+        let (p2, v2, _) = from_cylindrical(c, w, spin);
         assert!((p2 - p).norm() < 1e-15 * p.norm());
         assert!((v2 - Vector3::new(0.3, -2.0, 7.5)).norm() < 1e-14 * 8.0);
         assert!((v.norm() - (0.01_f64.hypot(r * rate))).abs() < 1e-12);
@@ -644,17 +672,29 @@ mod cylindrical {
     /// Reference: the transport theorem (Meriam & Kraige, *Dynamics*, §5/7). A vector fixed in
     /// the bearing frame, seen from an orbit turning at `psi'`, has orbit's-frame rates
     /// `-psi' e_x x w`; with a bearing-frame rate added, `R^T` of it more. Checked against
-    /// central differences of `to_orbit_frame` along `psi(t) = psi_0 + psi' t` (step 1e-7 s:
-    /// truncation about 1e-8 of the rates), to 1e-6 relative; the frames round-trip to 1e-15.
+    /// central differences of the orbit's-frame components (`to_cylindrical`) along `psi(t) =
+    /// psi_0 + psi' t` (step 1e-7 s: truncation about 1e-8 of the rates), to 1e-6 relative; the
+    /// frames round-trip to 1e-15.
     #[test]
     fn orbit_frame_rates_are_the_transport_theorem() {
         let (psi0, rate) = (2.3, 2856.0);
         let omega = |t: f64| Vector3::new(18492.0, 4100.0 - 3.0e5 * t, -2500.0 + 7.0e5 * t);
         let omega_rate = Vector3::new(0.0, -3.0e5, 7.0e5);
         let dt = 1e-7;
-        let seen = |t: f64| to_orbit_frame(psi0 + rate * t, &omega(t));
+        let radius = 0.02;
+        let centre = |t: f64| {
+            let psi: f64 = psi0 + rate * t;
+            Vector3::new(0.0, radius * psi.cos(), radius * psi.sin())
+        };
+        let seen = |t: f64| to_cylindrical(&centre(t), &Vector3::zeros(), &omega(t)).2;
         let (plus, minus) = (seen(dt), seen(-dt));
-        let ours = orbit_frame_rates(psi0, rate, seen(0.0), &omega_rate);
+        let (_, ours) = cylindrical_rates(
+            [0.0, radius, psi0],
+            [0.0, 0.0, rate],
+            seen(0.0),
+            &Vector3::zeros(),
+            &omega_rate,
+        );
         for k in 0..3 {
             let theirs = (plus[k] - minus[k]) / (2.0 * dt);
             let scale = ours.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
@@ -664,12 +704,12 @@ mod cylindrical {
                 ours[k]
             );
         }
-        let back = from_orbit_frame(psi0, seen(0.0));
+        let (_, _, back) = from_cylindrical([0.0, radius, psi0], [0.0; 3], seen(0.0));
         assert!((back - omega(0.0)).norm() < 1e-15 * omega(0.0).norm());
         // A state packed in cylindrical coordinates holds a ball's spin in its orbit's frame
         // and unpacks it as it was.
         let mut state = State::at_rest(1);
-        state.balls[0].position = Vector3::new(0.0, 0.02 * psi0.cos(), 0.02 * psi0.sin());
+        state.balls[0].position = centre(0.0);
         state.balls[0].angular_velocity = omega(0.0);
         let mut y = vec![0.0; dimension(1)];
         state.pack_in(BallCoordinates::Cylindrical, &mut y);

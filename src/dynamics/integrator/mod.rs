@@ -719,12 +719,11 @@ impl Integrator {
         let n = self.dimension;
         self.stats.rhs_evaluations += 1;
         // (No step follows from the run's end.)
-        let prefactor = (self.settings.method == Method::Ros34pw2
-            && self.w_valid
-            && next_target.is_none_or(|end| end > t))
-        .then(|| next_target.map_or(self.h, |end| self.trial_length(self.h, t, end).0))
-        .map(|h_try| h_try * rosenbrock::ROS34PW2.gamma);
-        if self.settings.method == Method::Ros34pw2 && self.w_valid {
+        let w_kept = self.settings.method == Method::Ros34pw2 && self.w_valid;
+        let prefactor = (w_kept && next_target.is_none_or(|end| end > t))
+            .then(|| next_target.map_or(self.h, |end| self.trial_length(self.h, t, end).0))
+            .map(|h_try| h_try * rosenbrock::ROS34PW2.gamma);
+        if w_kept {
             system.carry_jacobian(y, &mut self.jacobian);
         }
         let jacobian = &mut self.jacobian;
