@@ -1,7 +1,8 @@
 //! `guard`: the fast path (`integrator.method = "ros34pw2"`) against the fully resolved model
 //! (`dopri5`) at the scenario's operating point, side by side on two threads, checked by
 //! [`cagewear::observed::accuracy_guard`]. Exit status 0 when every check holds, 3 when one
-//! fails (the scenario should then set the resolved path, `integrator.method = "dopri5"`).
+//! fails or the fast path's run does (the scenario should then set the resolved path,
+//! `integrator.method = "dopri5"`).
 
 use super::{Failure, create_dir, write};
 use cagewear::dynamics::Setup;
@@ -50,7 +51,16 @@ pub fn guard(
             })
         };
     let (fast, resolved) = rayon::join(|| summary(&fast), || summary(&resolved));
-    let (fast, resolved) = (fast?, resolved?);
+    let resolved = resolved?;
+    // A fast path that cannot run the scenario fails its guard as one that runs it wrong does:
+    // the scenario should set the resolved path, which ran.
+    let fast = fast.map_err(|e| Failure {
+        message: format!(
+            "{}; the fast path fails for this scenario: set integrator.method = \"dopri5\"",
+            e.message
+        ),
+        status: 3,
+    })?;
     let checks = accuracy_guard::compare(&fast, &resolved);
     let passes = checks.iter().all(Check::passes);
     let steps = |s: &DynamicsSummary| s.integrator.as_ref().map_or(0, |i| i.steps);
