@@ -98,15 +98,13 @@ fn main() {
         "  shaft revolutions / s     {:.1}",
         report.shaft_revolutions / wall
     );
-    let evaluations = (s.rhs_evaluations + report.sample_evaluations) as f64;
     println!(
-        "  right-hand sides / s      {:.0} ({} of them for samples between steps)",
-        evaluations / wall,
-        report.sample_evaluations
+        "  right-hand sides / s      {:.0}",
+        s.rhs_evaluations as f64 / wall
     );
     println!(
         "  time per right-hand side  {:.2} us",
-        1e6 * wall / evaluations
+        1e6 * wall / s.rhs_evaluations as f64
     );
     println!(
         "  steps / revolution        {:.0} ({} rejected in all)",
@@ -254,7 +252,7 @@ fn side_by_side_row_on(threads: usize, overrides: &[String], revolutions: f64, l
         "  {label} {:8.1} {:10.0} {:10.0} {:12.1}",
         n / wall,
         s.steps as f64 / n,
-        (s.rhs_evaluations + report.sample_evaluations) as f64 / n,
+        s.rhs_evaluations as f64 / n,
         s.jacobian_evaluations as f64 / n
     );
 }

@@ -19,9 +19,9 @@ fn summary(overrides: &[&str], revolutions: f64) -> DynamicsSummary {
 /// Reference: the resolved model, DOPRI5 at the default tolerances, over the same 40
 /// revolutions (10 of transient) from the same quasi-static start. Tolerances are the guard's
 /// (per-ball means 1 %, ball/race power and the races' and the ball set's wear 2 %, cage
-/// speed 0.5 %, whirl ratio 2 %, land force 5 %); measured here 0.46 %, 0.08 %, 0.81 %,
-/// 0.010 %, 0.11 %, 0.39 % (0.58 %, 0.04 %, 0.49 %, 0.008 %, 0.14 %, 0.31 % when the fast path
-/// stepped onto every sample).
+/// speed 0.5 %, whirl ratio 2 %, land force 5 %); measured here 0.58 %, 0.04 %, 0.49 %,
+/// 0.008 %, 0.14 %, 0.31 % (0.26 %, 0.05 %, 0.43 %, 0.002 %, 0.013 %, 1.0 % before the fast
+/// path's tolerance split).
 #[test]
 fn the_fast_path_keeps_the_resolved_answers() {
     let resolved = summary(&["integrator.method=dopri5"], 40.0);
@@ -103,10 +103,11 @@ fn the_fast_path_holds_the_balls_speeds_to_the_tolerances() {
 
 /// `cagewear guard` on the reference: both paths side by side over 20 revolutions, exit 0 and
 /// `guard.json` saying it passes at the default tolerances; at tolerances ten times looser
-/// (both paths) the fast path's per-ball means move by far more than 1 % (57 % measured) and
-/// the command says which checks fail and that the scenario should set `dopri5`, exit status
-/// 3; a hundred times looser the fast path's run fails (a ball leaves its groove) and the
-/// command says that the fast path fails and the scenario should set `dopri5`, exit status 3.
+/// (both paths) the fast path's per-ball means move by more than 1 % (1.5 % measured) and the
+/// command says which checks fail and that the scenario should set `dopri5`, exit status 3.
+/// A fast path whose run fails fails its guard too (exit 3, saying so and naming `dopri5`): a
+/// minimum step of 10 us on the fast path alone stops its run within a revolution (the cage's
+/// velocity's error).
 /// An override for the fast path alone (`--fast-set integrator.max_step_s=1e-6`) reaches it
 /// alone: its longest step is 1 us, the resolved path's longer (about 2.5 us), and
 /// `guard.json` lists it.
@@ -140,38 +141,37 @@ fn the_guard_command_says_whether_the_fast_path_holds() {
     assert_eq!(json["passes"], true);
     assert!(json["checks"].as_array().unwrap().len() >= 6);
     let i = cagewear::scenario::Integrator::default();
-    let loose = |factor: f64| {
-        [
-            format!(
-                "integrator.relative_tolerance={}",
-                factor * i.relative_tolerance
-            ),
-            format!(
-                "integrator.absolute_tolerance_position_m={}",
-                factor * i.absolute_tolerance_position_m
-            ),
-            format!(
-                "integrator.absolute_tolerance_velocity_m_s={}",
-                factor * i.absolute_tolerance_velocity_m_s
-            ),
-            format!(
-                "integrator.absolute_tolerance_angle_rad={}",
-                factor * i.absolute_tolerance_angle_rad
-            ),
-            format!(
-                "integrator.absolute_tolerance_angular_velocity_rad_s={}",
-                factor * i.absolute_tolerance_angular_velocity_rad_s
-            ),
-        ]
-    };
-    let failing = guard(&loose(10.0));
+    let factor = 10.0;
+    let loose = [
+        format!(
+            "integrator.relative_tolerance={}",
+            factor * i.relative_tolerance
+        ),
+        format!(
+            "integrator.absolute_tolerance_position_m={}",
+            factor * i.absolute_tolerance_position_m
+        ),
+        format!(
+            "integrator.absolute_tolerance_velocity_m_s={}",
+            factor * i.absolute_tolerance_velocity_m_s
+        ),
+        format!(
+            "integrator.absolute_tolerance_angle_rad={}",
+            factor * i.absolute_tolerance_angle_rad
+        ),
+        format!(
+            "integrator.absolute_tolerance_angular_velocity_rad_s={}",
+            factor * i.absolute_tolerance_angular_velocity_rad_s
+        ),
+    ];
+    let failing = guard(&loose);
     let stderr = String::from_utf8_lossy(&failing.stderr);
     assert_eq!(failing.status.code(), Some(3), "{stderr}");
     assert!(
         stderr.contains("per-ball mean") && stderr.contains("dopri5"),
         "{stderr}"
     );
-    let failed_run = guard(&loose(100.0));
+    let failed_run = guard_with(&[], &["integrator.min_step_s=1e-5".to_string()]);
     let stderr = String::from_utf8_lossy(&failed_run.stderr);
     assert_eq!(failed_run.status.code(), Some(3), "{stderr}");
     assert!(
@@ -192,77 +192,4 @@ fn the_guard_command_says_whether_the_fast_path_holds() {
     assert!(longest("fast") <= 1e-6, "{}", longest("fast"));
     assert!(longest("resolved") > 1e-6, "{}", longest("resolved"));
     let _ = std::fs::remove_dir_all(&dir);
-}
-
-/// The fast path's steps go free of the samples' grid, each sample taken at the state
-/// interpolated between two steps (`dynamics::samples_between_steps`): its trajectory must
-/// not depend on how often it is sampled, and its samples must lie on their grid. Every pocket
-/// worn (their queries remember the last search, which a sample's evaluation moves), 6
-/// revolutions at 36 and at 12 samples a revolution. Tolerance: none, bit for bit, for the
-/// steps and the end state; every sample of the coarser grid equals the finer one's at its
-/// time to 1e-9 relative (their times, `k P / 12` and `3k P / 36`, may differ by a rounding);
-/// sample times on their grid to 1e-12 of the interval.
-#[test]
-fn the_fast_path_trajectory_does_not_depend_on_its_sampling() {
-    use cagewear::dynamics::observe::MemorySink;
-    let pocket = common::repo("meshes/reference/worn-pocket.obj");
-    let pocket = format!("cage.pocket.mesh={:?}", pocket.display().to_string());
-    let m = common::model(&[pocket.as_str()]);
-    let setup = cagewear::dynamics::Setup::new(&m, &m.operating).unwrap();
-    let run = |per_revolution: u32| {
-        let mut sink = MemorySink::default();
-        let length = cagewear::dynamics::RunLength {
-            revolutions: 6.0,
-            transient_revolutions: 1.0,
-            samples_per_revolution: per_revolution,
-        };
-        let (report, end) =
-            cagewear::dynamics::run(&m, &setup, &setup.start, &length, &mut sink).unwrap();
-        (report, end, sink.samples)
-    };
-    let (fine_report, fine_end, fine) = run(36);
-    let (coarse_report, coarse_end, coarse) = run(12);
-    assert_eq!(fine_report.integrator.steps, coarse_report.integrator.steps);
-    assert!(fine_end == coarse_end, "the end states differ");
-    assert_eq!(fine.len(), 6 * 36 + 1);
-    assert_eq!(coarse.len(), 6 * 12 + 1);
-    let period = 2.0 * std::f64::consts::PI / m.operating.shaft_speed;
-    for (k, s) in fine.iter().enumerate() {
-        let on_grid = k as f64 * period / 36.0;
-        assert!(
-            (s.time - on_grid).abs() < 1e-12 * period / 36.0,
-            "sample {k}"
-        );
-    }
-    for (k, s) in coarse.iter().enumerate() {
-        let (a, b) = (
-            serde_json::to_value(s).unwrap(),
-            serde_json::to_value(&fine[3 * k]).unwrap(),
-        );
-        assert!(
-            close(&a, &b),
-            "sample {k} of the coarse grid differs from the fine grid's at t = {}",
-            s.time
-        );
-    }
-    // Most samples fall between steps, each with an evaluation of its own.
-    assert!(fine_report.sample_evaluations > 6 * 36 / 2);
-}
-
-/// Every number of `a` within 1e-9 relative of `b`'s, the same shape otherwise.
-fn close(a: &serde_json::Value, b: &serde_json::Value) -> bool {
-    use serde_json::Value;
-    match (a, b) {
-        (Value::Number(x), Value::Number(y)) => {
-            let (x, y) = (x.as_f64().unwrap(), y.as_f64().unwrap());
-            (x - y).abs() <= 1e-9 * x.abs().max(y.abs())
-        }
-        (Value::Array(x), Value::Array(y)) => {
-            x.len() == y.len() && x.iter().zip(y).all(|(x, y)| close(x, y))
-        }
-        (Value::Object(x), Value::Object(y)) => {
-            x.len() == y.len() && x.iter().all(|(k, v)| y.get(k).is_some_and(|w| close(v, w)))
-        }
-        _ => a == b,
-    }
 }

@@ -109,14 +109,13 @@ pub fn dynamics(
                 return Ok(());
             }
             say!(
-                "{:.1} shaft revolutions in {:.2} s wall ({:.1} rev/s); {} steps, {} rejected, {} right-hand sides ({} of them for samples between steps)",
+                "{:.1} shaft revolutions in {:.2} s wall ({:.1} rev/s); {} steps, {} rejected, {} right-hand sides",
                 report.shaft_revolutions,
                 wall_time,
                 report.shaft_revolutions / wall_time,
                 report.integrator.steps,
                 report.integrator.rejected_steps,
-                report.integrator.rhs_evaluations + report.sample_evaluations,
-                report.sample_evaluations
+                report.integrator.rhs_evaluations
             );
             say_raw!("{}", wear_table(&observed.wear));
             say_written(&written);

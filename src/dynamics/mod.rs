@@ -61,13 +61,9 @@ pub struct RunReport {
     pub transient_revolutions: f64,
     pub integrator: integrator::Stats,
     pub method: integrator::Method,
-    /// Samples recorded. At a step's end a sample takes the derivative the next step starts
-    /// from (no evaluation of its own but the run's last, at its end, counted in the
-    /// integrator's right-hand sides); between steps ([`samples_between_steps`]) it takes an
-    /// evaluation of its own, counted in `sample_evaluations`.
+    /// Samples recorded, each from the derivative the next step starts from (no evaluation of
+    /// its own but the run's last, at its end, counted in the integrator's right-hand sides).
     pub samples: u64,
-    /// Evaluations of the equations made for samples between steps alone.
-    pub sample_evaluations: u64,
 }
 
 impl RunReport {
@@ -88,7 +84,6 @@ impl RunReport {
             },
             method: self.method,
             samples: self.samples + next.samples,
-            sample_evaluations: self.sample_evaluations + next.sample_evaluations,
         }
     }
 }
@@ -251,13 +246,6 @@ fn integrate(
         ),
         IntegratorError::System(e) => e.to_string(),
     };
-    let between = samples_between_steps(method);
-    let n = y.len();
-    let (mut f_start, mut f_end, mut y_end) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-    let (mut y_sample, mut dy_sample) = (vec![0.0; n], vec![0.0; n]);
-    let mut held_faces = Vec::new();
-    let mut held_state = start.clone();
-    let mut sample_evaluations = 0;
     loop {
         if t >= next_sample - 1e-12 * period {
             // The derivative the next step starts from: the equations' contacts are then those
@@ -273,83 +261,6 @@ fn integrate(
         if t >= t_end * (1.0 - 1e-12) {
             break;
         }
-        if between {
-            // One step, free of the samples' grid, from the derivative it starts from (held
-            // already: evaluated at the end of the step before).
-            before.copy_from_slice(&y);
-            let t_before = t;
-            let f = integrator
-                .derivative_at(&mut equations, t, &y, Some(t_end))
-                .map_err(|e| fail(t, reason(e), &y, start))?;
-            f_start.copy_from_slice(f);
-            integrator
-                .step(&mut equations, &mut t, &mut y, t_end)
-                .map_err(|e| fail(t_before, reason(e), &before, start))?;
-            // The step's end as the method left it: the interpolant's (an azimuth wrapped or
-            // a quaternion renormalised below would break it).
-            y_end.copy_from_slice(&y);
-            if tidy(coordinates, &mut y, params.ball_count) {
-                integrator.state_modified();
-            }
-            // The next step's derivative: the step's end for the interpolant, and the
-            // contacts there for a sample due at the end and for the sink.
-            let f = integrator
-                .derivative_at(&mut equations, t, &y, Some(t_end))
-                .map_err(|e| fail(t, reason(e), &y, start))?;
-            f_end.copy_from_slice(f);
-            // The first sample not before the step's end (within rounding): due there if it is
-            // at the end.
-            let sample_time = |index: u64| t_start + index as f64 * dt_sample;
-            let mut first_after = sample_index;
-            while sample_time(first_after) < t - 1e-12 * period {
-                first_after += 1;
-            }
-            let end_sample =
-                (sample_time(first_after) <= t + 1e-12 * period).then(|| sample(&equations));
-            if wants_steps {
-                for (out, c) in pockets.iter_mut().zip(&equations.contacts) {
-                    *out = c.pocket;
-                }
-                held_faces.clone_from(&equations.land_faces);
-                held_state.clone_from(equations.state());
-            }
-            let held_land = equations.land;
-            // The samples within the step, each from its own evaluation at the interpolated
-            // state (its contacts are the model's there; only the state is interpolated).
-            let h = t - t_before;
-            while next_sample < t - 1e-12 * period {
-                let theta = (next_sample - t_before) / h;
-                integrator::hermite(&before, &f_start, &y_end, &f_end, h, theta, &mut y_sample);
-                equations
-                    .derivative(next_sample, &y_sample, &mut dy_sample)
-                    .map_err(|e| fail(next_sample, e.to_string(), &y_sample, start))?;
-                sample_evaluations += 1;
-                samples += 1;
-                sink.record(&sample(&equations));
-                sample_index += 1;
-                next_sample = sample_time(sample_index);
-            }
-            // The step's end after the samples before it and before one taken there (as the
-            // explicit path orders them: a sink that gathers steps between samples sees each
-            // step with the sample that follows it).
-            if wants_steps {
-                sink.accepted_step(&StepEvent {
-                    time: t,
-                    step: h,
-                    pockets: &pockets,
-                    land: &held_land,
-                    land_faces: &held_faces,
-                    state: &held_state,
-                });
-            }
-            if let Some(end_sample) = end_sample {
-                samples += 1;
-                sink.record(&end_sample);
-                sample_index += 1;
-                next_sample = sample_time(sample_index);
-            }
-            continue;
-        }
         let target = next_sample.min(t_end);
         while t < target * (1.0 - 1e-15) {
             before.copy_from_slice(&y);
@@ -357,7 +268,9 @@ fn integrate(
             integrator
                 .step(&mut equations, &mut t, &mut y, target)
                 .map_err(|e| fail(t_before, reason(e), &before, start))?;
-            if tidy(coordinates, &mut y, params.ball_count) {
+            let wrapped = coordinates == BallCoordinates::Cylindrical
+                && wrap_azimuths(&mut y, params.ball_count);
+            if renormalise_quaternions(&mut y, params.ball_count) || wrapped {
                 integrator.state_modified();
             }
             if wants_steps {
@@ -396,7 +309,6 @@ fn integrate(
         integrator: integrator.stats().clone(),
         method,
         samples,
-        sample_evaluations,
     };
     Ok((report, end))
 }
@@ -410,25 +322,6 @@ pub fn ball_coordinates(method: integrator::Method) -> BallCoordinates {
         integrator::Method::Ros34pw2 => BallCoordinates::Cylindrical,
         integrator::Method::Rkf45 | integrator::Method::Dopri5 => BallCoordinates::Cartesian,
     }
-}
-
-/// Whether `method`'s steps go free of the samples' grid, each sample taken between two
-/// steps at the state interpolated there ([`integrator::hermite`]): the linearly implicit
-/// method's steps (about 50 a revolution) are longer than the samples' interval (36 a
-/// revolution at the reference), which would otherwise cut most of them short, and its
-/// trajectory then does not depend on how often it is sampled. The explicit pairs keep
-/// landing on every sample (their steps are ten times shorter, and the resolved model stays
-/// exactly as it was).
-pub fn samples_between_steps(method: integrator::Method) -> bool {
-    method == integrator::Method::Ros34pw2
-}
-
-/// The state kept tidy between steps: the balls' azimuths wrapped (cylindrical coordinates)
-/// and the quaternions of unit norm. Says whether `y` changed (the integrator must then drop
-/// what it kept of the old vector).
-fn tidy(coordinates: BallCoordinates, y: &mut [f64], balls: usize) -> bool {
-    let wrapped = coordinates == BallCoordinates::Cylindrical && wrap_azimuths(y, balls);
-    renormalise_quaternions(y, balls) || wrapped
 }
 
 /// Keep each ball's azimuth within (-pi, pi] (cylindrical coordinates): a growing angle would
@@ -449,8 +342,9 @@ fn wrap_azimuths(y: &mut [f64], balls: usize) -> bool {
 }
 
 /// The first trial step: far below the step either path settles on (the controller lengthens
-/// it up to fivefold a step). At the default `max_step_s` the same as the earlier rule, a
-/// thousandth of the cap; with a smaller cap it no longer shrinks with it.
+/// it up to fivefold a step); a thousandth of the cap before the cap's default fell from 1e-5
+/// to 1.4e-5 by way of 1e-4 (it does not follow the cap, so the resolved path's steps stay the
+/// same bits).
 const INITIAL_STEP_S: f64 = 1e-8;
 
 /// The fast loop's integrator settings from the scenario, for a system of `balls` balls.

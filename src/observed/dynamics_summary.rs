@@ -67,13 +67,9 @@ pub struct IntegratorSummary {
     pub min_step_s: f64,
     /// Largest accepted step, s.
     pub max_step_s: f64,
-    /// Samples recorded, count: at a step's end, each from the derivative the next step
-    /// starts from (no evaluation of its own but the run's last, counted in
-    /// `rhs_evaluations`); between steps (the fast path), each from an evaluation of its own.
+    /// Samples recorded, count (each from the derivative the next step starts from: no
+    /// evaluation of its own but the run's last, counted in `rhs_evaluations`).
     pub samples: u64,
-    /// Evaluations of the equations made for samples between steps alone (the fast path),
-    /// count; not in `rhs_evaluations`.
-    pub sample_evaluations: u64,
 }
 
 /// The wear maps reduced to figures: the deepest wear on each pocket and on the cage's guiding
@@ -177,7 +173,6 @@ impl IntegratorSummary {
             min_step_s: i.min_step_s,
             max_step_s: i.max_step_s,
             samples: r.samples,
-            sample_evaluations: r.sample_evaluations,
         }
     }
 }

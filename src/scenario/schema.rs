@@ -467,8 +467,21 @@ pub struct Integrator {
     pub absolute_tolerance_angle_rad: f64,
     pub absolute_tolerance_angular_velocity_rad_s: f64,
     pub min_step_s: f64,
-    /// A cap only: each path's error control sets its step (the resolved path's about 2.4
-    /// us, the fast path's about 13 us at the reference operating point).
+    /// The longest step. The resolved path's error control keeps it far below (about 2.4 us
+    /// at the reference operating point). On the fast path it is what resolves the balls'
+    /// impacts in their pockets: those contacts are explicit, a ball rings on the soft cage's
+    /// wall at about 6 to 9 kHz (its Hertz stiffness there at 3 to 30 N against the ball's
+    /// mass; half-periods 53 to 78 us), and at a contact's onset the embedded error estimate
+    /// under-reports the step's error (the integrator's module documentation), so its error
+    /// control lets the steps grow to about 25 us, three or four to an impact. Measured, eight
+    /// replicates of 200 revolutions each against the resolved path's eight: steps of 25 us
+    /// (the samples taken between steps, interpolated, so that nothing else cut them) moved
+    /// the ball/pocket power by -6.1 %, the pocket force while touching by -11 % and the
+    /// pockets' wear by -1.6 %; 13 us by -0.2, +3.7 and +0.9 %. The default, 14 us, keeps the
+    /// fast path's answers from depending on the sampling: before it, the steps were cut by
+    /// the samples' grid alone (two to each 26 us interval at 36 samples a revolution) and 12
+    /// samples a revolution let them grow (60 steps a revolution; ball/pocket power -3.6 %);
+    /// with it 12 and 36 samples take 72 and 73 steps a revolution (-0.4 and -0.9 %).
     pub max_step_s: f64,
     /// `ros34pw2` only: the tolerances (relative and absolute) of every component but the
     /// balls' speeds of rotation are this many times the values above; 1 holds every
@@ -487,7 +500,7 @@ impl Default for Integrator {
             absolute_tolerance_angle_rad: 1e-6,
             absolute_tolerance_angular_velocity_rad_s: 1e-1,
             min_step_s: 1e-14,
-            max_step_s: 1e-4,
+            max_step_s: 1.4e-5,
             fast_path_tolerance_factor: 10.0,
         }
     }

@@ -930,82 +930,10 @@ fn combine(acc: &mut [f64], k: &[f64], n: usize, coeffs: &[f64]) {
     }
 }
 
-/// The state at `t0 + theta h` between the ends of a step of length `h`, from `(y0, f0)` at
-/// its start and `(y1, f1)` at its end: the cubic Hermite interpolant (HNW I, §II.6, eq.
-/// (6.7)), `u(θ) = (1-θ) y0 + θ y1 + θ(θ-1) ((1-2θ)(y1-y0) + (θ-1) h f0 + θ h f1)`. It
-/// matches both ends and their derivatives, so its error is `O(h^4)` (exact for a cubic):
-/// one order above ROS34PW2's own, and needs no stage of the step, only the derivatives the
-/// steps start from. `theta` in `[0, 1]`; every slice the length of `out`.
-pub fn hermite(
-    y0: &[f64],
-    f0: &[f64],
-    y1: &[f64],
-    f1: &[f64],
-    h: f64,
-    theta: f64,
-    out: &mut [f64],
-) {
-    let t = theta;
-    for i in 0..out.len() {
-        let (a, b) = (y0[i], y1[i]);
-        out[i] = (1.0 - t) * a
-            + t * b
-            + t * (t - 1.0) * ((1.0 - 2.0 * t) * (b - a) + (t - 1.0) * h * f0[i] + t * h * f1[i]);
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use std::f64::consts::PI;
-
-    /// The interpolant between a step's ends is exact for a cubic, and for `sin` its largest
-    /// error over the step falls as `h^4` (HNW I, §II.6, Theorem 6.1 with `y'` exact at both
-    /// ends): halving `h` divides it by 16, measured within 5 % (ratio 15.2 to 16.8).
-    #[test]
-    fn hermite_interpolant_is_exact_for_a_cubic_and_fourth_order() {
-        let cubic = |t: f64| 2.0 - 3.0 * t + 0.5 * t * t - 1.5 * t * t * t;
-        let slope = |t: f64| -3.0 + t - 4.5 * t * t;
-        let (t0, h) = (0.3, 0.7);
-        let mut out = [0.0];
-        for k in 0..=10 {
-            let theta = k as f64 / 10.0;
-            hermite(
-                &[cubic(t0)],
-                &[slope(t0)],
-                &[cubic(t0 + h)],
-                &[slope(t0 + h)],
-                h,
-                theta,
-                &mut out,
-            );
-            assert!(
-                (out[0] - cubic(t0 + theta * h)).abs() < 1e-14,
-                "theta {theta}"
-            );
-        }
-        let largest_error = |h: f64| {
-            (0..=100)
-                .map(|k| {
-                    let theta = k as f64 / 100.0;
-                    hermite(
-                        &[t0.sin()],
-                        &[t0.cos()],
-                        &[(t0 + h).sin()],
-                        &[(t0 + h).cos()],
-                        h,
-                        theta,
-                        &mut out,
-                    );
-                    (out[0] - (t0 + theta * h).sin()).abs()
-                })
-                .fold(0.0, f64::max)
-        };
-        for h in [0.2, 0.1, 0.05] {
-            let ratio = largest_error(h) / largest_error(h / 2.0);
-            assert!((15.2..=16.8).contains(&ratio), "h {h}: ratio {ratio}");
-        }
-    }
 
     // ---------------------------------------------------------------- test systems
 
