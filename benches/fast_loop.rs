@@ -5,8 +5,9 @@
 //! so the means are over its 50 revolutions after the transient) prints right-hand-side
 //! evaluations per second, shaft revolutions per wall-second, steps per revolution, the
 //! largest relative change of any per-ball mean when every tolerance is tightened tenfold, and
-//! where the right-hand side's time goes (the balls' contacts against the cage's), with the
-//! pockets as made and with every pocket the worn fixture `meshes/reference/worn-pocket.obj`;
+//! where the right-hand side's time goes (the balls' contacts against the cage's), on the fast
+//! path and on the resolved one, with the pockets as made and with every pocket the worn
+//! fixture `meshes/reference/worn-pocket.obj`;
 //! then the resolved path (DOPRI5) and the fast path (ROS34PW2) side by side, new, with every
 //! pocket worn, and with the bore worn too (`meshes/reference/worn-bore.obj`, the end of a
 //! reference run's life), each with the pocket contact's normal by the nearest point, by the
@@ -17,7 +18,8 @@
 
 mod common;
 
-use cagewear::dynamics::integrator::{Integrator, OdeSystem};
+use cagewear::dynamics::integrator::{Integrator, Jacobian, JacobianStructure, OdeSystem};
+use cagewear::dynamics::state::BallCoordinates;
 use cagewear::dynamics::{self, Equations, RunLength, Setup, State};
 use cagewear::geometry::queries::WallMemory;
 use cagewear::interfaces::motion::BallMotion;
@@ -164,7 +166,13 @@ fn main() {
     );
 
     let shares_revolutions = 10.0;
-    cost_shares("pockets as made", &[], shares_revolutions);
+    let resolved = ["integrator.method=dopri5".to_string()];
+    cost_shares("pockets as made, fast path", &[], shares_revolutions);
+    cost_shares(
+        "pockets as made, resolved path",
+        &resolved,
+        shares_revolutions,
+    );
     let worn = common::repo("meshes/reference/worn-pocket.obj");
     let worn_pockets = [format!("cage.pocket.mesh={:?}", worn.display().to_string())];
     let (_, worn_report, worn_wall) = run(&worn_pockets, revolutions);
@@ -172,7 +180,17 @@ fn main() {
         "every pocket the worn fixture: {:.1} rev/s",
         worn_report.shaft_revolutions / worn_wall
     );
-    cost_shares("every pocket worn", &worn_pockets, shares_revolutions);
+    cost_shares(
+        "every pocket worn, fast path",
+        &worn_pockets,
+        shares_revolutions,
+    );
+    let worn_resolved = [worn_pockets[0].clone(), resolved[0].clone()];
+    cost_shares(
+        "every pocket worn, resolved path",
+        &worn_resolved,
+        shares_revolutions,
+    );
 
     let bore = common::repo("meshes/reference/worn-bore.obj");
     let mut worn_cage = worn_pockets.to_vec();
@@ -274,7 +292,7 @@ fn guard(revolutions: f64) {
 }
 
 /// The equations, recording the argument of every right-hand-side call from `from` on (to
-/// replay them).
+/// replay them); their Jacobian passed through, so the fast path steps as in a run.
 struct Recorded<'a> {
     equations: Equations<'a>,
     from: f64,
@@ -292,6 +310,15 @@ impl OdeSystem for Recorded<'_> {
         }
         self.equations.derivative(t, y, dy)
     }
+    fn jacobian_structure(&self) -> JacobianStructure {
+        self.equations.jacobian_structure()
+    }
+    fn jacobian(&mut self, t: f64, y: &[f64], w: &mut Jacobian) -> Result<(), Self::Error> {
+        self.equations.jacobian(t, y, w)
+    }
+    fn carry_jacobian(&mut self, y: &[f64], w: &mut Jacobian) {
+        self.equations.carry_jacobian(y, w)
+    }
 }
 
 /// Seconds `work` takes, best of three.
@@ -305,18 +332,25 @@ fn best_of_three(mut work: impl FnMut()) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
-/// Seconds to replay every recorded call, unpacked, through `work(state)`, best of three.
-fn replay(calls: &[(f64, Vec<f64>)], template: &State, mut work: impl FnMut(&State)) -> f64 {
+/// Seconds to replay every recorded call, unpacked from the balls' `coordinates`, through
+/// `work(state)`, best of three.
+fn replay(
+    calls: &[(f64, Vec<f64>)],
+    coordinates: BallCoordinates,
+    template: &State,
+    mut work: impl FnMut(&State),
+) -> f64 {
     let mut state = template.clone();
     best_of_three(|| {
         for (t, y) in calls {
-            state.unpack(*t, y);
+            state.unpack_in(coordinates, *t, y);
             work(std::hint::black_box(&state));
         }
     })
 }
 
-/// Where the right-hand side's time goes: `revolutions` revolutions after the transient (the
+/// Where the right-hand side's time goes on the path `overrides` choose, in its own
+/// coordinates for the balls: `revolutions` revolutions after the transient (the
 /// scenario's) are recorded call by call, then the same calls are replayed through each
 /// contact family alone (the pocket queries in the run's order, with each ball's wall memory,
 /// so their searches are skipped exactly as in the run). Prints each family's share of the
@@ -330,15 +364,17 @@ fn cost_shares(label: &str, overrides: &[String], revolutions: f64) {
     let start = &setup.start;
     let period = 2.0 * std::f64::consts::PI / model.operating.shaft_speed;
     let transient = model.run.transient_revolutions * period;
+    let settings = dynamics::integrator_settings(&model, p.ball_count);
+    // The path's own coordinates for the balls (cylindrical on the fast path).
+    let coordinates = dynamics::ball_coordinates(settings.method);
     let mut system = Recorded {
-        equations: Equations::new(p, start),
+        equations: Equations::in_coordinates(p, start, coordinates),
         from: transient,
         calls: Vec::new(),
     };
-    let settings = dynamics::integrator_settings(&model, p.ball_count);
     let mut integrator = Integrator::new(settings, system.dimension());
     let mut y = vec![0.0; system.dimension()];
-    start.pack(&mut y);
+    start.pack_in(coordinates, &mut y);
     let t_end = transient + revolutions * period;
     let mut t = 0.0;
     while t < t_end {
@@ -353,7 +389,7 @@ fn cost_shares(label: &str, overrides: &[String], revolutions: f64) {
         angular_velocity: b.angular_velocity,
     };
 
-    let mut equations = Equations::new(p, start);
+    let mut equations = Equations::in_coordinates(p, start, coordinates);
     let mut dy = vec![0.0; y.len()];
     let rhs = best_of_three(|| {
         for (t, y) in &calls {
@@ -362,8 +398,8 @@ fn cost_shares(label: &str, overrides: &[String], revolutions: f64) {
     });
     // The families' replays unpack each call first; that is the right-hand side's own first
     // stage, so it stays in "the rest".
-    let nothing = replay(&calls, start, |_| {});
-    let races = replay(&calls, start, |s| {
+    let nothing = replay(&calls, coordinates, start, |_| {});
+    let races = replay(&calls, coordinates, start, |s| {
         let (inner, outer) = (p.inner_race_motion(s), p.outer_race_motion());
         for b in &s.balls {
             let m = motion(b);
@@ -372,7 +408,7 @@ fn cost_shares(label: &str, overrides: &[String], revolutions: f64) {
         }
     });
     let mut memory = vec![WallMemory::default(); p.ball_count];
-    let pockets = replay(&calls, start, |s| {
+    let pockets = replay(&calls, coordinates, start, |s| {
         let cage = p.cage_pose(s);
         for (j, b) in s.balls.iter().enumerate() {
             std::hint::black_box(ball_pocket::contact_remembering(
@@ -385,7 +421,7 @@ fn cost_shares(label: &str, overrides: &[String], revolutions: f64) {
             ));
         }
     });
-    let land = replay(&calls, start, |s| {
+    let land = replay(&calls, coordinates, start, |s| {
         std::hint::black_box(cage_land::contact(
             &p.cage_pose(s),
             &p.guide_race_pose(s),
