@@ -470,10 +470,11 @@ pub struct Integrator {
     /// The longest step. The resolved path's error control keeps it far below (about 2.4 us
     /// at the reference operating point). On the fast path it is what resolves the balls'
     /// impacts in their pockets: those contacts are explicit, a ball rings on the soft cage's
-    /// wall at about 6 to 9 kHz (its Hertz stiffness there at 3 to 30 N against the ball's
-    /// mass; half-periods 53 to 78 us), and at a contact's onset the embedded error estimate
-    /// under-reports the step's error (the integrator's module documentation), so its error
-    /// control lets the steps grow to about 25 us, three or four to an impact. Measured, eight
+    /// wall at about 6.5 to 9.5 kHz (its Hertz stiffness there, 1.1e6 to 2.4e6 N/m at 3 to 30
+    /// N, against the ball's 0.80 g, 0.68 g with the cage's; half-periods 77 to 53 us), and at a
+    /// contact's onset the embedded error estimate under-reports the step's error (the
+    /// integrator's module documentation), so its error control lets the steps grow to about
+    /// 25 us, three or four to an impact. Measured, eight
     /// replicates of 200 revolutions each against the resolved path's eight: steps of 25 us
     /// (the samples taken between steps, interpolated, so that nothing else cut them) moved
     /// the ball/pocket power by -6.1 %, the pocket force while touching by -11 % and the
