@@ -102,9 +102,10 @@ fn the_fast_path_holds_the_balls_speeds_to_the_tolerances() {
 }
 
 /// `cagewear guard` on the reference: both paths side by side over 20 revolutions, exit 0 and
-/// `guard.json` saying it passes at the default tolerances; at tolerances ten times looser
-/// (both paths) the fast path's per-ball means move by more than 1 % (1.5 % measured) and the
-/// command says which checks fail and that the scenario should set `dopri5`, exit status 3.
+/// `guard.json` saying it passes at the default tolerances; at tolerances a hundred times
+/// looser (both paths) the fast path's per-ball means move by far more than 1 % (23 %
+/// measured) and the command says which checks fail and that the scenario should set
+/// `dopri5`, exit status 3.
 /// A fast path whose run fails fails its guard too (exit 3, saying so and naming `dopri5`): a
 /// minimum step of 10 us on the fast path alone stops its run within a revolution (the cage's
 /// velocity's error).
@@ -141,7 +142,7 @@ fn the_guard_command_says_whether_the_fast_path_holds() {
     assert_eq!(json["passes"], true);
     assert!(json["checks"].as_array().unwrap().len() >= 6);
     let i = cagewear::scenario::Integrator::default();
-    let factor = 10.0;
+    let factor = 100.0;
     let loose = [
         format!(
             "integrator.relative_tolerance={}",

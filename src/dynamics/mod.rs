@@ -342,9 +342,9 @@ fn wrap_azimuths(y: &mut [f64], balls: usize) -> bool {
 }
 
 /// The first trial step: far below the step either path settles on (the controller lengthens
-/// it up to fivefold a step); a thousandth of the cap before the cap's default fell from 1e-5
-/// to 1.4e-5 by way of 1e-4 (it does not follow the cap, so the resolved path's steps stay the
-/// same bits).
+/// it up to fivefold a step). A thousandth of `max_step_s` when that defaulted to 1e-5; it no
+/// longer follows the cap, so a change of the cap's default (1e-4, now 1.4e-5) leaves the
+/// first steps, and the resolved path's every step, the same bits.
 const INITIAL_STEP_S: f64 = 1e-8;
 
 /// The fast loop's integrator settings from the scenario, for a system of `balls` balls.
