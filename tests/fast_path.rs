@@ -19,9 +19,10 @@ fn summary(overrides: &[&str], revolutions: f64) -> DynamicsSummary {
 /// Reference: the resolved model, DOPRI5 at the default tolerances, over the same 40
 /// revolutions (10 of transient) from the same quasi-static start. Tolerances are the guard's
 /// (per-ball means 1 %, ball/race power and the races' and the ball set's wear 2 %, cage
-/// speed 0.5 %, whirl ratio 2 %, land force 5 %); measured here 0.58 %, 0.04 %, 0.49 %,
-/// 0.008 %, 0.14 %, 0.31 % (0.26 %, 0.05 %, 0.43 %, 0.002 %, 0.013 %, 1.0 % before the fast
-/// path's tolerance split).
+/// speed 0.5 %, whirl ratio 2 %, land force 5 %); measured here 0.40 %, 0.02 %, 0.71 %,
+/// 0.005 %, 0.16 %, 1.4 % (0.58 %, 0.04 %, 0.49 %, 0.008 %, 0.14 %, 0.31 % before the 14 us
+/// cap on the step, `integrator.max_step_s`; 0.26 %, 0.05 %, 0.43 %, 0.002 %, 0.013 %, 1.0 %
+/// before the fast path's tolerance split).
 #[test]
 fn the_fast_path_keeps_the_resolved_answers() {
     let resolved = summary(&["integrator.method=dopri5"], 40.0);
