@@ -143,27 +143,26 @@ fn the_guard_command_says_whether_the_fast_path_holds() {
     assert_eq!(json["passes"], true);
     assert!(json["checks"].as_array().unwrap().len() >= 6);
     let i = cagewear::scenario::Integrator::default();
-    let factor = 100.0;
     let loose = [
         format!(
             "integrator.relative_tolerance={}",
-            factor * i.relative_tolerance
+            100.0 * i.relative_tolerance
         ),
         format!(
             "integrator.absolute_tolerance_position_m={}",
-            factor * i.absolute_tolerance_position_m
+            100.0 * i.absolute_tolerance_position_m
         ),
         format!(
             "integrator.absolute_tolerance_velocity_m_s={}",
-            factor * i.absolute_tolerance_velocity_m_s
+            100.0 * i.absolute_tolerance_velocity_m_s
         ),
         format!(
             "integrator.absolute_tolerance_angle_rad={}",
-            factor * i.absolute_tolerance_angle_rad
+            100.0 * i.absolute_tolerance_angle_rad
         ),
         format!(
             "integrator.absolute_tolerance_angular_velocity_rad_s={}",
-            factor * i.absolute_tolerance_angular_velocity_rad_s
+            100.0 * i.absolute_tolerance_angular_velocity_rad_s
         ),
     ];
     let failing = guard(&loose);

@@ -474,11 +474,11 @@ pub struct Integrator {
     /// N, against the ball's 0.80 g, 0.68 g with the cage's; half-periods 77 to 53 us), and at a
     /// contact's onset the embedded error estimate under-reports the step's error (the
     /// integrator's module documentation), so its error control lets the steps grow to about
-    /// 25 us, three or four to an impact. Measured, eight
-    /// replicates of 200 revolutions each against the resolved path's eight: steps of 25 us
-    /// (the samples taken between steps, interpolated, so that nothing else cut them) moved
-    /// the ball/pocket power by -6.1 %, the pocket force while touching by -11 % and the
-    /// pockets' wear by -1.6 %; 13 us by -0.2, +3.7 and +0.9 %. The default, 14 us, keeps the
+    /// 25 us, three or four to an impact. Measured, eight replicates of 200 revolutions each
+    /// against the resolved path's eight: steps of 25 us (the samples taken between steps,
+    /// interpolated, so that nothing else cut them) moved the ball/pocket power by -6.1 %, the
+    /// pocket force while touching by -11 % and the pockets' wear by -1.6 %; 13 us by -0.2,
+    /// +3.7 and +0.9 %. The default, 14 us, keeps the
     /// fast path's answers from depending on the sampling: before it, the steps were cut by
     /// the samples' grid alone (two to each 26 us interval at 36 samples a revolution) and 12
     /// samples a revolution let them grow (60 steps a revolution; ball/pocket power -3.6 %);
