@@ -324,8 +324,9 @@ pub fn ball_coordinates(method: integrator::Method) -> BallCoordinates {
     }
 }
 
-/// Keep each ball's azimuth within (-pi, pi] (cylindrical coordinates): a growing angle would
-/// loosen its relative tolerance revolution by revolution. Says whether one was moved (the
+/// Keep each ball's azimuth within (-pi, pi] (cylindrical coordinates): the quadrant the
+/// contacts' trigonometry works in, and an angle that does not grow by 2 pi a revolution
+/// (its error held to the absolute tolerance alone, [`state::frame_dependent_angles`]). Says whether one was moved (the
 /// integrator must then drop what it kept of the old vector).
 fn wrap_azimuths(y: &mut [f64], balls: usize) -> bool {
     let layout = Layout::new(balls);
@@ -376,9 +377,16 @@ pub fn integrator_settings(model: &Model, balls: usize) -> integrator::Settings 
             Kind::WornVolume => f64::INFINITY,
         })
         .collect();
+    let mut relative_tolerance: Vec<f64> =
+        factor.iter().map(|f| f * i.relative_tolerance).collect();
+    if method == integrator::Method::Ros34pw2 {
+        for c in state::frame_dependent_angles(balls) {
+            relative_tolerance[c] = 0.0;
+        }
+    }
     integrator::Settings {
         method,
-        relative_tolerance: factor.iter().map(|f| f * i.relative_tolerance).collect(),
+        relative_tolerance,
         absolute_tolerance,
         initial_step: INITIAL_STEP_S.min(i.max_step_s).max(i.min_step_s),
         min_step: i.min_step_s,

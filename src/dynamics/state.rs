@@ -324,6 +324,19 @@ pub fn ball_spin_vectors(balls: usize) -> impl Iterator<Item = usize> {
     (0..balls).map(move |j| layout.ball(j).start + body::ANGULAR_VELOCITY.start)
 }
 
+/// The fast path's components whose size is an accident of the frame they are written in, held
+/// to their absolute tolerance alone (`rtol = 0`): each ball's azimuth (cylindrical
+/// coordinates, wrapped to (-pi, pi]: `rtol |psi|` would hold a ball at 3 rad three hundred
+/// times looser than one at 0.01 rad, a thousandth of 3 rad being 63 um of its orbit against a
+/// 125 um pocket play) and the cage's orientation quaternion (its components' sizes depend on
+/// the axis the cage happens to have turned about, not on what the motion needs).
+pub fn frame_dependent_angles(balls: usize) -> impl Iterator<Item = usize> {
+    let layout = Layout::new(balls);
+    (0..balls)
+        .map(move |j| layout.ball(j).start + body::POSITION.start + 2)
+        .chain(body::ORIENTATION.map(move |k| layout.cage().start + k))
+}
+
 /// What kind of quantity a component of the flat vector is (for its absolute tolerance).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Kind {
@@ -581,6 +594,25 @@ impl State {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The components held to their absolute tolerance alone are angles in the fast path's
+    /// coordinates: each ball's azimuth (the third of its centre's) and the cage's four
+    /// quaternion components, 12 + 4 of them for 12 balls, none twice.
+    #[test]
+    fn frame_dependent_angles_are_the_azimuths_and_the_cage_quaternion() {
+        let balls = 12;
+        let kinds = kinds_in(BallCoordinates::Cylindrical, balls);
+        let held: Vec<usize> = frame_dependent_angles(balls).collect();
+        assert_eq!(held.len(), balls + 4);
+        let mut unique = held.clone();
+        unique.sort_unstable();
+        unique.dedup();
+        assert_eq!(unique.len(), held.len());
+        assert!(held.iter().all(|&c| kinds[c] == Kind::Angle));
+        let layout = Layout::new(balls);
+        assert!(held[balls..].iter().all(|c| layout.cage().contains(c)));
+        assert!((0..balls).all(|j| layout.ball(j).contains(&held[j])));
+    }
 
     /// Packing then unpacking returns the same state, bit for bit.
     #[test]
