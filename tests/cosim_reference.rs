@@ -107,6 +107,14 @@ fn killed_and_resumed_run_matches_uninterrupted() {
         epochs(&killed).len() < 3,
         "the kill came too late to test the resume"
     );
+    // The epoch the resume starts after: the first, or the second when that one finished
+    // within the wait (an epoch of this short run takes a few tenths of a second).
+    let resumed_after = serde_json::from_str::<serde_json::Value>(
+        &std::fs::read_to_string(killed.join("checkpoint.json")).unwrap(),
+    )
+    .unwrap()["epoch"]
+        .as_u64()
+        .unwrap();
     let status = Command::new(env!("CARGO_BIN_EXE_cagewear"))
         .args(args(&killed, &["--resume"]))
         .stdout(Stdio::null())
@@ -122,8 +130,30 @@ fn killed_and_resumed_run_matches_uninterrupted() {
     // a complete file; the first Rerun file is kept beside the one the resumed run wrote.
     let (m_straight, m_killed) = (mcap_messages(&straight), mcap_messages(&killed));
     assert_eq!(m_straight["/epoch"].len(), 3);
-    assert_eq!(m_straight, m_killed, "resumed recording differs");
-    assert!(killed.join("run.part-to-epoch-001.rrd").is_file());
+    let differing: Vec<String> = m_straight
+        .iter()
+        .filter(|(k, v)| m_killed.get(*k) != Some(v))
+        .map(|(k, v)| {
+            let other = m_killed.get(k).map_or(0, |w| w.len());
+            let first = v
+                .iter()
+                .zip(m_killed.get(k).into_iter().flatten())
+                .position(|(a, b)| a != b);
+            format!(
+                "{k}: {} against {other} messages, first differing {first:?}",
+                v.len()
+            )
+        })
+        .collect();
+    assert!(
+        differing.is_empty() && m_straight.len() == m_killed.len(),
+        "resumed (after epoch {resumed_after}) recording differs: {differing:#?}"
+    );
+    assert!(
+        killed
+            .join(format!("run.part-to-epoch-{resumed_after:03}.rrd"))
+            .is_file()
+    );
     assert!(killed.join("run.rrd").is_file());
     let s = summary(&straight);
     assert!(

@@ -231,7 +231,12 @@ fn numerical_failure_is_reported_and_leaves_readable_files() {
             "--revolutions",
             "30",
         ])
+        // The resolved path held to steps of 5 to 6 us, twice what its explicit stability
+        // allows (2.4 us): it fails within the first revolution. (The fast path held so ran
+        // the 30 revolutions through once the pocket queries' soft-min cut its window.)
         .args([
+            "--set",
+            "integrator.method=dopri5",
             "--set",
             "integrator.min_step_s=5e-6",
             "--set",

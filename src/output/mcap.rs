@@ -19,6 +19,10 @@ use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
+/// The channel of the wear epochs' records: one message at the end of each epoch, after its
+/// samples, and the resume's cut ([`McapFile::resume`]).
+pub const EPOCH_TOPIC: &str = "/epoch";
+
 #[derive(Debug, thiserror::Error)]
 #[error("{path}: {reason}")]
 pub struct McapError {
@@ -107,14 +111,17 @@ impl McapFile {
         Ok(me)
     }
 
-    /// A new file at `path` that starts with the complete messages of the unfinished file
-    /// there (moved aside to `path.partial` first and removed once copied) logged no later
-    /// than `until_s`; the messages of an epoch that was cut short are dropped.
+    /// A new file at `path` that starts with the messages of the unfinished file there (moved
+    /// aside to `path.partial` first and removed once copied) up to and including its
+    /// `epochs`-th message on [`EPOCH_TOPIC`], in the order written; the messages of an epoch
+    /// that was cut short, or finished but not checkpointed, are dropped. The cut is by the
+    /// epochs' records, not by time: the first sample of an epoch is logged at the time its
+    /// predecessor's last was, and a cut by time kept it twice.
     pub fn resume(
         path: &Path,
         scenario_name: &str,
         scenario_toml: &str,
-        until_s: f64,
+        epochs: usize,
     ) -> Result<Self, McapError> {
         let old = path.with_extension("mcap.partial");
         let moved = path.exists();
@@ -132,19 +139,22 @@ impl McapFile {
             path: old.display().to_string(),
             reason: e.to_string(),
         })?;
-        let until = nanos(until_s);
         let options = enumset::EnumSet::only(mcap::read::Options::IgnoreEndMagic);
         if let Ok(stream) = mcap::MessageStream::new_with_options(&bytes, options) {
             // A killed run's file ends in a cut record: copy up to the first unreadable one.
+            let mut epochs_copied = 0;
             for message in stream.map_while(Result::ok) {
-                if message.log_time > until {
-                    continue;
+                if epochs_copied == epochs {
+                    break;
                 }
                 let Some(schema) = message.channel.schema.as_ref() else {
                     continue;
                 };
                 let id = me.channel(&message.channel.topic, &schema.name, &schema.data)?;
                 me.write_raw(&message.channel.topic, id, message.log_time, &message.data)?;
+                if message.channel.topic == EPOCH_TOPIC {
+                    epochs_copied += 1;
+                }
             }
         }
         me.writer.flush().map_err(|e| me.error(&e))?;
@@ -278,22 +288,28 @@ mod tests {
         }
     }
 
-    /// Messages written, the file cut short after a flush (as a killed run leaves it), and
-    /// resumed up to a time: the resumed file holds exactly the messages logged up to that
-    /// time, in the order written, with their schema, and the scenario attachment.
+    /// Two epochs written (each its samples, then its record on `/epoch`; the second epoch's
+    /// first sample at the time of the first's last), a third begun, the file cut short after
+    /// a flush (as a killed run leaves it), and resumed after the first epoch: the resumed file
+    /// holds exactly the first epoch's messages, in the order written, with their schema, and
+    /// the scenario attachment; the second's first sample, logged at the same time as the
+    /// first's last, is not kept.
     #[test]
-    fn resume_keeps_complete_messages_up_to_the_time() {
+    fn resume_keeps_the_messages_of_the_epochs_kept() {
         let dir = std::env::temp_dir().join(format!("cagewear-mcap-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let path = dir.join("run.mcap");
         let mut f = McapFile::create(&path, "probe", "name = 'probe'").unwrap();
-        for k in 0..10 {
-            f.write("/probe", k as f64 * 0.1, &Probe { value_m: k as f64 })
+        for (epoch, range) in [(1.0, 0..5), (2.0, 4..9)] {
+            for k in range {
+                f.write("/probe", k as f64 * 0.1, &Probe { value_m: k as f64 })
+                    .unwrap();
+            }
+            f.write(EPOCH_TOPIC, epoch * 0.4, &Probe { value_m: -epoch })
                 .unwrap();
+            f.flush().unwrap();
         }
-        f.flush().unwrap();
-        f.write("/probe", 0.2, &Probe { value_m: 2.5 }).unwrap();
-        f.write("/probe", 5.0, &Probe { value_m: 99.0 }).unwrap();
+        f.write("/probe", 0.8, &Probe { value_m: 99.0 }).unwrap();
         f.flush().unwrap();
         // Killed: no summary or footer (the writer never finishes), and the last chunk cut.
         std::mem::forget(f);
@@ -301,7 +317,7 @@ mod tests {
         bytes.truncate(bytes.len() - 7);
         std::fs::write(&path, &bytes).unwrap();
 
-        let f = McapFile::resume(&path, "probe", "name = 'probe'", 0.45).unwrap();
+        let f = McapFile::resume(&path, "probe", "name = 'probe'", 1).unwrap();
         f.finish().unwrap();
         let bytes = std::fs::read(&path).unwrap();
         let values: Vec<f64> = mcap::MessageStream::new(&bytes)
@@ -314,8 +330,8 @@ mod tests {
                     .unwrap()
             })
             .collect();
-        // In the order they were written; 99 was logged after the resume time.
-        assert_eq!(values, vec![0.0, 1.0, 2.0, 3.0, 4.0, 2.5]);
+        // In the order they were written, through the first epoch's record.
+        assert_eq!(values, vec![0.0, 1.0, 2.0, 3.0, 4.0, -1.0]);
         let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
         assert_eq!(summary.attachment_indexes.len(), 1);
         assert!(!path.with_extension("mcap.partial").exists());

@@ -105,7 +105,7 @@ impl Recorder {
             written.push(path.clone());
             Some(match start {
                 Start::New => McapFile::create(&path, name, scenario_toml)?,
-                Start::Resumed(_) => McapFile::resume(&path, name, scenario_toml, time_offset)?,
+                Start::Resumed(p) => McapFile::resume(&path, name, scenario_toml, p.records.len())?,
             })
         } else {
             None
@@ -232,7 +232,7 @@ impl Recorder {
             return Ok(());
         };
         if let Some(m) = &mut self.mcap {
-            m.write("/epoch", self.time_offset, r)?;
+            m.write(super::mcap::EPOCH_TOPIC, self.time_offset, r)?;
             m.flush()?;
         }
         if let Some(rr) = &mut self.rerun {

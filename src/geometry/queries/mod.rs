@@ -104,9 +104,10 @@
 //!
 //! **The soft-min normal** ([`PocketContactNormal::SoftNearest`]) is continuous and
 //! conservative: depth and direction come from one function of the centre `c`, the soft-min
-//! distance `d_s = m - e ln sum_i exp(-(d_i - m) / e)` over the half's triangles (`d_i` the
-//! distance to triangle `i`, `m` the smallest, `e` = [`SOFT_LENGTH`], summed over the
-//! triangles within [`SOFT_WINDOW_LENGTHS`] lengths of `m`, [`patch_tree::Half::nearest_soft`]).
+//! distance `d_s = m - e ln sum_i (exp(-(d_i - m) / e) - exp(-W))` over the half's triangles
+//! (`d_i` the distance to triangle `i`, `m` the smallest, `e` = [`SOFT_LENGTH`], summed over
+//! the triangles within `W` = [`SOFT_WINDOW_LENGTHS`] lengths of `m`, each entering at the
+//! weight 0, [`patch_tree::Half::nearest_soft`]).
 //! The penetration is `radius - d_s`, the normal minus its gradient's direction (the
 //! weighted mean of the triangles' unit directions from their nearest points), and the load
 //! the contact law's times the gradient's length ([`SurfaceContact::depth_gradient`]), so the
@@ -729,9 +730,20 @@ pub const MEMORY_MOVE: f64 = 2e-6;
 pub const SOFT_LENGTH: f64 = 0.3e-6;
 
 /// The soft-min sums over the triangles within this many [`SOFT_LENGTH`]s of the nearest
-/// distance: a triangle enters at the weight `exp(-20)`, 2e-9 of the nearest's, so the depth
-/// and the direction are continuous to that.
-pub const SOFT_WINDOW_LENGTHS: f64 = 20.0;
+/// distance, each weight less the window edge's, `exp(-12)` (6.1e-6 of the nearest's), so that
+/// a triangle enters at the weight 0 and the depth is continuous ([`patch_tree::SoftSums`]);
+/// the direction turns by at most `n exp(-12)` of the angle between the triangles' directions
+/// (about 4e-4 of it for the 60 within the window) where the nearest triangle changes. A
+/// triangle's distance rises about a contact as the square of its offset, so the window's
+/// triangles grow with its width. Callgrind, 12 revolutions of the fast loop, one thread
+/// (the same steps to 0.1 %; instructions a step, the loop's): 20 lengths, weights not cut
+/// (the eighth to thirteenth sessions: a triangle entered at `exp(-20)`, 2e-9 of the
+/// nearest's, the depth continuous to that), 1.51 million with new pockets and 1.97 with every
+/// pocket worn, the pocket queries 37 % and 53 % of them; 16 lengths, not cut, 1.43 and 1.77;
+/// 12 lengths, cut as now, 1.36 and 1.62 (-10 and -18 %; the pocket queries -27 and -33 %).
+/// Not cut, 12 lengths failed the test of the depth's gradient: a triangle entering put a
+/// step of `e exp(-12)`, 2e-12 m, into the depth, 1e-3 of a central difference's 2 nm.
+pub const SOFT_WINDOW_LENGTHS: f64 = 12.0;
 
 /// How far beyond the ball radius a remembering search looks, as a fraction of the radius (20
 /// um for the reference ball): a ball that clear of the walls is not searched again until it

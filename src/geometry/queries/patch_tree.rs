@@ -120,8 +120,13 @@ thread_local! {
 
 /// The soft-min distance of a ball centre `c` to a set of triangles, by its sums about the
 /// smallest distance `min` (the [module docs](super), "Contact normal"): with the length
-/// `e`, `d_s = min - e ln(sum)`, `sum = sum_i exp(-(d_i - min) / e)`, and its gradient in
-/// `c`, `gradient / sum`, `gradient = sum_i exp(-(d_i - min) / e) (c - p_i) / d_i`.
+/// `e` and the weight `cut` at the window's edge (`exp(-W)`, the window `W e` wide),
+/// `d_s = min - e ln(sum)`, `sum = sum_i (w_i - cut)`, `w_i = exp(-(d_i - min) / e)`, over the
+/// triangles within the window, and its gradient in `c`, `gradient / sum`,
+/// `gradient = sum_i w_i u_i - n cut u_0` (`u_i = (c - p_i) / d_i` the gradient of `d_i`,
+/// `u_0` the nearest triangle's, `n` the triangles summed). A triangle enters the sum at the
+/// window's edge with the weight 0, so `d_s` is continuous; the second term is the
+/// derivative of `cut`'s share, which moves with `min` (`d(min) = u_0`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(super) struct SoftSums {
     pub(super) min: f64,
@@ -139,10 +144,11 @@ impl SoftSums {
         }
     }
 
-    /// Adds a triangle at the distance `d` from `centre`, its nearest point `point`.
-    fn add(&mut self, centre: &Vector3<f64>, d: f64, point: &Vector3<f64>, length: f64) {
+    /// Adds a triangle at the distance `d` from `centre`, its nearest point `point`, inside
+    /// the window whose edge has the weight `cut`.
+    fn add(&mut self, centre: &Vector3<f64>, d: f64, point: &Vector3<f64>, length: f64, cut: f64) {
         let w = (-(d - self.min) / length).exp();
-        self.sum += w;
+        self.sum += w - cut;
         if d > 0.0 {
             self.gradient += (w / d) * (centre - point);
         }
@@ -684,8 +690,10 @@ impl Best {
 /// The soft-min sums ([`SoftSums`], the [module docs](super), "Contact normal") about the
 /// nearest distance `nearest` from `centre`: over every triangle `i` of `measured` closer than
 /// `nearest + window`, in the order of their indices, its distance `d_i`, nearest point `p_i`,
-/// the weight `w_i = exp(-(d_i - nearest) / length)`, summed, and `w_i (centre - p_i) / d_i`
-/// (the gradient of `d_i`), summed.
+/// the weight `w_i = exp(-(d_i - nearest) / length)` less the window edge's,
+/// `cut = exp(-window / length)`, summed, and `w_i (centre - p_i) / d_i` (the gradient of
+/// `d_i`), summed, less `n cut` times the nearest triangle's (the first in index order of the
+/// nearest).
 fn soft_sums(
     measured: &mut MeasuredSet,
     centre: &Vector3<f64>,
@@ -702,10 +710,19 @@ fn soft_sums(
         }
     }
     order.sort_unstable();
+    let cut = (-window / length).exp();
     let mut sums = SoftSums::about(nearest);
+    let mut first: Option<(f64, &Vector3<f64>)> = None;
     for &key in order.iter() {
         let (_, d2, point) = &items[key as u32 as usize];
-        sums.add(centre, d2.sqrt(), point, length);
+        let d = d2.sqrt();
+        sums.add(centre, d, point, length, cut);
+        if first.is_none_or(|(d0, _)| d < d0) {
+            first = Some((d, point));
+        }
+    }
+    if let Some((d0, p0)) = first.filter(|&(d0, _)| d0 > 0.0) {
+        sums.gradient -= (order.len() as f64 * cut / d0) * (centre - p0);
     }
     sums
 }
