@@ -4,7 +4,9 @@
 //! and the wear rates of the races and of the ball set within 2 %; the cage's speed within 0.5 %, its whirl ratio
 //! within 2 % and its mean land force within 5 %. The pocket forces and pocket wear rates are
 //! the statistics of the cage's chaotic impacts: they are reported, and judged against the
-//! run-to-run spread of replicates by the benchmark, not here.
+//! run-to-run spread of replicates by the benchmark, not here; so are the largest pocket force
+//! and the land force's scatter, which the fast path reads higher (its steps resolve the
+//! hardest impacts' peaks less well).
 
 use super::dynamics_summary::DynamicsSummary;
 
@@ -160,6 +162,29 @@ pub fn compare(fast: &DynamicsSummary, resolved: &DynamicsSummary) -> Vec<Check>
         "per-ball pocket load means",
         None,
         per_ball(&keys(&["pocket_load_mean_n"])),
+    );
+    // The hardest impacts' peaks, which the fast path's 14 us steps resolve less well than the
+    // resolved path's 2.4 us ones while their means agree: over eight replicates of 200
+    // revolutions the largest pocket force read 43 to 50 N on the fast path (sd 35 to 62 %)
+    // against 29 N (sd 17 to 22 %), the land force's scatter 8.1 to 8.5 N against 6.0 (README,
+    // "Speed of the fast loop"). Reported, so that a user reading them knows.
+    add(
+        "pocket force peak (the hardest impact)",
+        None,
+        vec![(
+            "pocket_force_peak_n".into(),
+            cf.pocket_force_peak_n,
+            cr.pocket_force_peak_n,
+        )],
+    );
+    add(
+        "cage land force standard deviation",
+        None,
+        vec![(
+            "land_force_std_n".into(),
+            cf.land_force_std_n,
+            cr.land_force_std_n,
+        )],
     );
     checks
 }
