@@ -587,7 +587,10 @@ impl PocketQuery {
             };
             // A soft-min half is kept while its window reaches the ball, touching or not: one
             // region over both halves sums both, so that the other half's triangles count from
-            // the weight zero up, not from when that half alone would touch.
+            // a weight near zero, not from when that half alone would touch. Each half's terms
+            // are cut at its own window's edge, so a half joining a touching region adds
+            // `exp(-(m_b - m) / e)` times its own sum, at most `exp(-W)` of it: the depth steps
+            // by about `e exp(-W)` (2e-12 m) there (`SOFT_WINDOW_LENGTHS`).
             if (contact.penetration > 0.0 && (in_front || distance < ball_radius)) || sums.is_some()
             {
                 *slot = Some((contact, overlap, sums));
@@ -735,7 +738,13 @@ pub const SOFT_LENGTH: f64 = 0.3e-6;
 /// the direction turns by at most `n exp(-12)` of the angle between the triangles' directions
 /// (about 4e-4 of it for the 60 within the window) where the nearest triangle changes. A
 /// triangle's distance rises about a contact as the square of its offset, so the window's
-/// triangles grow with its width. Callgrind, 12 revolutions of the fast loop, one thread
+/// triangles grow with its width. What the cut leaves, all at the rounding scale of a
+/// micrometre contact: an entering triangle turns the gradient by `exp(-W) |u_i - u_0| / S`,
+/// about 6e-6 (a corner, not a step); where a second half joins a contact region its sum
+/// enters at up to `exp(-W)` of its weight, a step of about `e exp(-W)` (2e-12 m) in the depth
+/// (each half is cut at its own window); and the depth can exceed the nearest distance by up to
+/// `-e ln(1 - exp(-W))` (1.8e-12 m) where the nearest triangle is alone in its window.
+/// Callgrind, 12 revolutions of the fast loop, one thread
 /// (the same steps to 0.1 %; instructions a step, the loop's): 20 lengths, weights not cut
 /// (the eighth to thirteenth sessions: a triangle entered at `exp(-20)`, 2e-9 of the
 /// nearest's, the depth continuous to that), 1.51 million with new pockets and 1.97 with every
@@ -971,9 +980,10 @@ mod tests {
     /// (1e-4, as the angle), and not shorter than 0.95 (measured 0.9988 in the new pocket,
     /// 0.966 in the scarred one, whose triangles' nearest points lie in directions further
     /// apart); and the
-    /// penetration exceeds the nearest point's by at least 0 and at most `SOFT_LENGTH
-    /// ln(NEAR_CAPACITY)` (48 equally near triangles; measured at most 0.49 um in the new
-    /// pocket, 0.62 um in the scarred one).
+    /// penetration exceeds the nearest point's by at least `e ln(1 - exp(-W))` (-1.8e-12 m: the
+    /// window's cut, `SOFT_WINDOW_LENGTHS`) and at most `SOFT_LENGTH ln(NEAR_CAPACITY)` (48
+    /// equally near triangles; measured at most 0.49 um in the new pocket, 0.62 um in the
+    /// scarred one).
     #[test]
     fn the_soft_min_normal_is_its_depths_gradient() {
         let mut rng = Lcg(17);
@@ -1022,8 +1032,9 @@ mod tests {
                 let plain_depth = plain.first().map_or(0.0, |k| k.penetration);
                 let excess = p - plain_depth;
                 deepest = deepest.max(excess);
+                let floor = SOFT_LENGTH * (-(-SOFT_WINDOW_LENGTHS).exp()).ln_1p() - 1e-15;
                 assert!(
-                    excess >= -1e-15 && excess <= SOFT_LENGTH * (NEAR_CAPACITY as f64).ln(),
+                    excess >= floor && excess <= SOFT_LENGTH * (NEAR_CAPACITY as f64).ln(),
                     "{p} against {plain_depth} at {c:?}"
                 );
             }
