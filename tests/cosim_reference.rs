@@ -28,6 +28,12 @@ fn args<'a>(out: &'a Path, extra: &[&'a str]) -> Vec<String> {
     a
 }
 
+/// The run's checkpoint, once it is on disk and whole (a run writes it at every epoch's end).
+fn checkpoint(out: &Path) -> Option<serde_json::Value> {
+    let text = std::fs::read_to_string(out.join("checkpoint.json")).ok()?;
+    serde_json::from_str(&text).ok()
+}
+
 fn summary(out: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap()
 }
@@ -90,10 +96,7 @@ fn killed_and_resumed_run_matches_uninterrupted() {
     // Wait for the first epoch's checkpoint, then kill the run during the second.
     let deadline = std::time::Instant::now() + std::time::Duration::from_secs(300);
     loop {
-        let done = std::fs::read_to_string(killed.join("checkpoint.json"))
-            .ok()
-            .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
-            .is_some_and(|c| c["epoch"].as_u64() == Some(1));
+        let done = checkpoint(&killed).is_some_and(|c| c["epoch"].as_u64() == Some(1));
         if done {
             break;
         }
@@ -109,12 +112,7 @@ fn killed_and_resumed_run_matches_uninterrupted() {
     );
     // The epoch the resume starts after: the first, or the second when that one finished
     // within the wait (an epoch of this short run takes a few tenths of a second).
-    let resumed_after = serde_json::from_str::<serde_json::Value>(
-        &std::fs::read_to_string(killed.join("checkpoint.json")).unwrap(),
-    )
-    .unwrap()["epoch"]
-        .as_u64()
-        .unwrap();
+    let resumed_after = checkpoint(&killed).unwrap()["epoch"].as_u64().unwrap();
     let status = Command::new(env!("CARGO_BIN_EXE_cagewear"))
         .args(args(&killed, &["--resume"]))
         .stdout(Stdio::null())
@@ -215,9 +213,7 @@ fn zero_wear_coefficient_leaves_the_geometry_unchanged() {
         .status()
         .unwrap();
     assert!(status.success());
-    let checkpoint: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("checkpoint.json")).unwrap())
-            .unwrap();
+    let checkpoint = checkpoint(&out).unwrap();
     let model = common::model(&[]);
     let made =
         serde_json::to_value(cagewear::geometry::at_speed::CageSurfaces::as_made(&model).unwrap())

@@ -326,8 +326,8 @@ pub fn ball_coordinates(method: integrator::Method) -> BallCoordinates {
 
 /// Keep each ball's azimuth within (-pi, pi] (cylindrical coordinates): the quadrant the
 /// contacts' trigonometry works in, and an angle that does not grow by 2 pi a revolution
-/// (its error held to the absolute tolerance alone, [`state::frame_dependent_angles`]). Says whether one was moved (the
-/// integrator must then drop what it kept of the old vector).
+/// (its error held to the absolute tolerance alone, [`state::frame_dependent_angles`]). Says
+/// whether one was moved (the integrator must then drop what it kept of the old vector).
 fn wrap_azimuths(y: &mut [f64], balls: usize) -> bool {
     let layout = Layout::new(balls);
     let mut changed = false;
