@@ -608,10 +608,10 @@ impl super::integrator::OdeSystem for Equations<'_> {
     /// bearing axis, so `df/dy` there is the one at the earlier azimuth turned by the angle
     /// between (`T B T^T`, `T` the turn about `e_x` of each of the block's three vectors).
     /// The cage whirls at about 2.3 times its speed (6.7e3 rad/s at the reference operating
-    /// point): 0.7 rad over the 8 steps `W` is kept. The balls' own blocks need no carrying:
+    /// point): 1.05 rad over the 12 steps `W` is kept. The balls' own blocks need no carrying:
     /// their components are in their orbits' frames ([`BallCoordinates::Cylindrical`]). Their
     /// couplings to the inner ring, in the ring's bearing-frame components, do turn with each
-    /// ball's orbit (0.27 rad over the 8 steps) and are not carried: the ring's own block, the
+    /// ball's orbit (0.4 rad over the 12 steps) and are not carried: the ring's own block, the
     /// sum over every ball, does not turn, and what carrying the couplings would gain is not
     /// measured.
     fn carry_jacobian(&mut self, y: &[f64], w: &mut Jacobian) {

@@ -386,9 +386,13 @@ impl Method {
 /// ROS34PW2 evaluates `W` afresh after this many accepted steps (and after a rejection of a
 /// step with an older one): a W-method keeps its order with any `W`, and a ball's contact
 /// stiffness changes over its passage through the load zone (a millisecond), not over a few
-/// steps of 10 to 20 us (what turns faster, the system carries: [`OdeSystem::carry_jacobian`]);
-/// the Jacobian costs about as much as three right-hand sides.
-const JACOBIAN_REUSE_STEPS: u32 = 8;
+/// steps of 10 to 20 us (what turns faster, the system carries: [`OdeSystem::carry_jacobian`]).
+/// The bearing's Jacobian costs about six right-hand sides (callgrind: 1.4 million instructions
+/// against 0.24). Measured at the reference, 60 revolutions, the fast loop's instructions a
+/// revolution at 8, 12 and 16 steps: new pockets 96.9, 88.5 and 87.3 million (4397, 4410 and
+/// 4489 steps), every pocket worn 134.0, 132.7 and 136.7 million (5063, 5274 and 5702 steps:
+/// the worn cage's impacts find a staler `W` sooner).
+const JACOBIAN_REUSE_STEPS: u32 = 12;
 
 /// Safety factor of the controller.
 const SAFETY: f64 = 0.9;

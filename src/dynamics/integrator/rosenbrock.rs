@@ -24,8 +24,8 @@
 //! **A kept `W` must still resemble `df/dy`.** The order holds with any `W`, but the error
 //! constant of a stiff component grows with `h |J - W|`: a `W` whose stiff block has turned
 //! away from the Jacobian's makes the error of that component, and so the step, as if it were
-//! explicit. Kept for 8 steps, the bearing's blocks would turn with the motion: each ball's
-//! spin with its orbit (0.27 rad) and the cage's land contact with its whirl (0.7 rad). So
+//! explicit. Kept for 8 steps (12 now), the bearing's blocks would turn with the motion: each
+//! ball's spin with its orbit (0.27 rad) and the cage's land contact with its whirl (0.7 rad). So
 //! the balls' spins are held in their orbits' frames (`state::BallCoordinates`) and the
 //! system carries the cage's block along its whirl before every step that keeps `W`
 //! (`OdeSystem::carry_jacobian`); at the reference operating point the steps fell from 111 to
@@ -44,6 +44,11 @@
 //! bearing it took 9 % off the steps of the fast loop (cage block in `W`, 40 revolutions).
 
 use super::{Integrator, OdeSystem, Trial};
+
+/// How far the `s` of kept factors may lie from a trial's `h γ`, relative: the steps a
+/// sample interval is split into differ in their last bits, and the factors of the first
+/// serve the second.
+const SCALE_REUSE: f64 = 1e-9;
 
 /// ROS34PW2 in the form above (Rang & Angermann 2005): `γ`, `α_ij`, `γ_ij`, `b`, `b̂`.
 pub(super) struct RosenbrockTableau {
@@ -112,9 +117,15 @@ pub struct Jacobian {
     s_lu: Vec<f64>,
     s_pivots: Vec<usize>,
     scale: f64,
-    /// The factors hold `I - scale W` for the `W` written last (none since it was written, or
-    /// the last factoring failed: `false`).
+    /// The factors hold `I - scale W` for `W` but the blocks marked in `stale` (and, if
+    /// `schur_stale`, the Schur complement); `false` before the first factoring and after one
+    /// failed.
     factored: bool,
+    /// Block `j` was written since it was factored.
+    stale: Vec<bool>,
+    /// The border's rows or columns (`R`, some `C_j` or `D_j`) were written since the Schur
+    /// complement was formed.
+    schur_stale: bool,
     /// Scratch: one block's values, the border's (twice).
     scratch: Vec<f64>,
     border_scratch: Vec<f64>,
@@ -163,6 +174,8 @@ impl Jacobian {
             s_pivots: vec![0; r],
             scale: 0.0,
             factored: false,
+            stale: vec![true; sizes.len()],
+            schur_stale: true,
             scratch: vec![0.0; longest],
             border_scratch: vec![0.0; r],
             border_sums: vec![0.0; r],
@@ -187,25 +200,27 @@ impl Jacobian {
 
     /// `B_j`: block `j`'s rows, its own columns.
     pub fn block(&mut self, j: usize) -> &mut [f64] {
-        self.factored = false;
+        self.stale[j] = true;
         &mut self.b[j]
     }
 
     /// `C_j`: block `j`'s rows, the border's columns.
     pub fn block_border(&mut self, j: usize) -> &mut [f64] {
-        self.factored = false;
+        self.stale[j] = true;
+        self.schur_stale = true;
         &mut self.c[j]
     }
 
     /// `D_j`: the border's rows, block `j`'s columns.
     pub fn border_block(&mut self, j: usize) -> &mut [f64] {
-        self.factored = false;
+        self.stale[j] = true;
+        self.schur_stale = true;
         &mut self.d[j]
     }
 
     /// `R`: the border's rows and columns.
     pub fn border(&mut self) -> &mut [f64] {
-        self.factored = false;
+        self.schur_stale = true;
         &mut self.r
     }
 
@@ -237,22 +252,47 @@ impl Jacobian {
         None
     }
 
-    /// Factors `I - s W`: each block's LU, `Z_j`, and the Schur complement's LU; nothing when
-    /// the factors already hold it (the same `W` and `s`: the same factors). `false` when a
-    /// factor is singular (the step is then retried shorter).
+    /// Factors `I - s W`, or keeps the factors of `I - s' W` when `s'` is within
+    /// [`SCALE_REUSE`] of `s` (the step's factors then hold `I - s (s'/s) W`: a W-method
+    /// keeps its order with any `W`, and the trial uses the same `(s'/s) W` throughout,
+    /// [`Jacobian::scale`]). Of the blocks, only those written since are factored again, and
+    /// the Schur complement is formed again when a block coupled to the border was (a block
+    /// turned alone, the cage's carried along its whirl, costs its own factors only). `false`
+    /// when a factor is singular (the step is then retried shorter).
     pub(super) fn factor(&mut self, s: f64) -> bool {
-        if self.factored && self.scale == s {
-            return true;
-        }
-        self.factored = self.factor_anew(s);
+        let kept = self.factored && (s - self.scale).abs() <= SCALE_REUSE * s.abs();
+        self.factored = if kept {
+            self.refactor_stale()
+        } else {
+            self.factor_anew(s)
+        };
         self.factored
+    }
+
+    /// The `s` of the factors `I - s W` the last [`Jacobian::factor`] made or kept.
+    pub(super) fn scale(&self) -> f64 {
+        self.scale
     }
 
     fn factor_anew(&mut self, s: f64) -> bool {
         self.scale = s;
+        self.stale.fill(true);
+        self.schur_stale = true;
+        self.refactor_stale()
+    }
+
+    /// Factors the stale blocks again at `self.scale`, then the Schur complement
+    /// `S = I - s R + Σ s D_j Z_j` (blocks in order) if a stale block is coupled to the
+    /// border or the border was written.
+    fn refactor_stale(&mut self) -> bool {
+        let s = self.scale;
         let r = self.structure.border.len();
-        identity_minus(&mut self.s_lu, &self.r, r, s);
         for (j, comps) in self.structure.blocks.iter().enumerate() {
+            if !self.stale[j] {
+                continue;
+            }
+            let coupled = self.c[j].iter().chain(&self.d[j]).any(|&v| v != 0.0);
+            self.schur_stale |= coupled;
             let factored = with_sizes!(comps.len(), r, |m, r| factor_block(
                 Block {
                     b: &self.b[j],
@@ -265,15 +305,30 @@ impl Jacobian {
                 &mut self.a_lu[j],
                 &mut self.a_pivots[j],
                 &mut self.z[j],
-                &mut self.s_lu,
                 &mut self.scratch[..m],
-                &mut self.border_scratch,
             ));
             if !factored {
                 return false;
             }
+            self.stale[j] = false;
         }
-        r == 0 || lu_factor(&mut self.s_lu, r, &mut self.s_pivots)
+        if !self.schur_stale || r == 0 {
+            return true;
+        }
+        identity_minus(&mut self.s_lu, &self.r, r, s);
+        for (j, comps) in self.structure.blocks.iter().enumerate() {
+            let m = comps.len();
+            subtract_border_product(
+                &mut self.s_lu[..r * r],
+                &self.d[j][..r * m],
+                &self.z[j][..m * r],
+                s,
+                &mut self.border_scratch[..r],
+                m,
+            );
+        }
+        self.schur_stale = !lu_factor(&mut self.s_lu, r, &mut self.s_pivots);
+        !self.schur_stale
     }
 
     /// `out += scale W u` on the structure's components (others untouched).
@@ -383,29 +438,22 @@ impl Block<'_> {
     }
 }
 
-/// One block's factors: `A_j = I - s B_j` and its LU, `Z_j = A_j^-1 (-s C_j)` (one border
-/// column at a time), and the Schur complement's update `S += s D_j Z_j`. `false` when `A_j` is
-/// singular.
+/// One block's factors: `A_j = I - s B_j` and its LU, and `Z_j = A_j^-1 (-s C_j)` (one border
+/// column at a time). `false` when `A_j` is singular.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
 fn factor_block(
     block: Block<'_>,
     s: f64,
     a: &mut [f64],
     pivots: &mut [usize],
     z: &mut [f64],
-    s_lu: &mut [f64],
     col: &mut [f64],
-    row_sums: &mut [f64],
 ) -> bool {
     let (m, r) = (block.m, block.r);
     let (a, z, col) = (&mut a[..m * m], &mut z[..m * r], &mut col[..m]);
     identity_minus(a, &block.b[..m * m], m, s);
     if !lu_factor_sized(a, m, pivots) {
         return false;
-    }
-    if r == 0 {
-        return true;
     }
     let c = &block.c[..m * r];
     for k in 0..r {
@@ -417,14 +465,6 @@ fn factor_block(
             z[row * r + k] = *v;
         }
     }
-    subtract_border_product(
-        &mut s_lu[..r * r],
-        &block.d[..r * m],
-        z,
-        s,
-        &mut row_sums[..r],
-        m,
-    );
     true
 }
 
@@ -584,6 +624,10 @@ impl Integrator {
             let component = st.blocks.first().map_or(0, |c| c[0]);
             return Ok(Trial::NonFinite { component });
         }
+        // The factors may be those of `I - h' γ W` for an `h'` a rounding away from `h`
+        // ([`Jacobian::factor`]): the stages then use `(h'/h) W` throughout, `h W` below being
+        // `h' W`.
+        let h_w = self.jacobian.scale() / tab.gamma;
         for stage in 0..4 {
             // The stage's derivative into `k_stage` (slot 0 holds f(t, y)).
             let (f0, increments) = self.k.split_at_mut(n);
@@ -608,7 +652,7 @@ impl Integrator {
             k_stage.iter_mut().for_each(|v| *v *= h);
             if stage > 0 {
                 super::combine(&mut self.err_acc, done, n, tab.gamma_below[stage]);
-                self.jacobian.add_product(h, &self.err_acc, k_stage);
+                self.jacobian.add_product(h_w, &self.err_acc, k_stage);
             }
             self.jacobian.solve(k_stage);
         }
@@ -869,6 +913,17 @@ mod arrowhead {
     use super::*;
     use nalgebra::{DMatrix, DVector};
 
+    /// Values in [-1, 1) from a linear congruential generator (Knuth's MMIX constants): a
+    /// fixed, reproducible fill.
+    fn uniform_values(mut seed: u64) -> impl FnMut() -> f64 {
+        move || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        }
+    }
+
     /// Reference: dense Gaussian elimination (nalgebra's LU). `(I - s W) x = b` solved through
     /// the blocks' factors and the Schur complement equals the dense solution, and `W u` the
     /// dense product, to 1e-12 relative; two blocks of 3 and 2 components and a border of 2,
@@ -891,18 +946,70 @@ mod arrowhead {
         bordered_against_dense(JacobianStructure { blocks, border }, &[0, 2, 4]);
     }
 
+    /// What `factor` keeps: after one block is written, only it is factored again (an
+    /// uncoupled block: the Schur complement kept; a coupled one: formed again), the same bits
+    /// as factors made from scratch; a scale within `SCALE_REUSE` keeps the factors (and
+    /// `scale()` says which), one beyond it makes them anew. Exact equality: the same
+    /// arithmetic in the same order.
+    #[test]
+    fn factors_are_made_again_only_where_w_or_the_scale_changed() {
+        // Blocks 0 and 1 coupled to the border, block 2 not (as the cage's).
+        let structure = JacobianStructure {
+            blocks: vec![(0..9).collect(), (9..18).collect(), (18..27).collect()],
+            border: (27..33).collect(),
+        };
+        let mut next = uniform_values(99_u64);
+        let mut fill = |w: &mut Jacobian, values: &mut dyn FnMut() -> f64| {
+            for j in 0..3 {
+                w.block(j).iter_mut().for_each(|v| *v = values());
+                if j < 2 {
+                    w.block_border(j).iter_mut().for_each(|v| *v = values());
+                    w.border_block(j).iter_mut().for_each(|v| *v = values());
+                }
+            }
+            w.border().iter_mut().for_each(|v| *v = values());
+        };
+        let values: Vec<f64> = (0..2000).map(|_| next()).collect();
+        let filled = || {
+            let mut w = Jacobian::new(structure.clone());
+            let mut it = values.iter().copied();
+            fill(&mut w, &mut || it.next().unwrap());
+            w
+        };
+        let b: Vec<f64> = (0..33).map(|i| (i as f64 * 0.37).sin()).collect();
+        let solved = |w: &mut Jacobian| {
+            let mut x = b.clone();
+            w.solve(&mut x);
+            x
+        };
+        let s = 0.3;
+        for j in [2, 0] {
+            let mut kept = filled();
+            assert!(kept.factor(s));
+            kept.block(j)[4] += 0.5;
+            assert!(kept.factor(s));
+            let mut fresh = filled();
+            fresh.block(j)[4] += 0.5;
+            assert!(fresh.factor_anew(s));
+            assert_eq!(solved(&mut kept), solved(&mut fresh), "block {j} written");
+        }
+        let mut w = filled();
+        assert!(w.factor(s));
+        let before = solved(&mut w);
+        assert!(w.factor(s * (1.0 + 0.5 * SCALE_REUSE)));
+        assert_eq!(w.scale(), s);
+        assert_eq!(solved(&mut w), before);
+        assert!(w.factor(s * 1.01));
+        assert_eq!(w.scale(), s * 1.01);
+        assert_ne!(solved(&mut w), before);
+    }
+
     /// `solve` and `add_product` against nalgebra's dense LU and product of the same `W`,
     /// filled at random but for the border rows `zero_border_rows` of every `D_j` (within
     /// 1e-12 of the largest component).
     fn bordered_against_dense(structure: JacobianStructure, zero_border_rows: &[usize]) {
         let mut w = Jacobian::new(structure.clone());
-        let mut seed = 12345_u64;
-        let mut next = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
+        let mut next = uniform_values(12345_u64);
         let n = structure
             .blocks
             .iter()
