@@ -27,6 +27,11 @@ pub(super) struct Tri {
     /// whose face region is never taken.
     dual_u: Vector3<f64>,
     dual_v: Vector3<f64>,
+    /// `1/|dual_u|`, `1/|dual_v|`, `1/|dual_u + dual_v|`: the foot's distances, in the plane,
+    /// to the lines `u = 0` (through `a`, `c`), `v = 0` (through `a`, `b`) and `u + v = 1`
+    /// (through `b`, `c`) are `|u|`, `|v|` and `|u + v - 1|` times them. Zero for a
+    /// degenerate triangle.
+    line_scales: [f64; 3],
     /// m^2 (zero for a degenerate triangle), and the centroid.
     pub(super) area: f64,
     pub(super) centroid: Vector3<f64>,
@@ -51,12 +56,24 @@ impl Tri {
         } else {
             (Vector3::zeros(), Vector3::zeros())
         };
+        let inverse_norm = |d: Vector3<f64>| {
+            if d == Vector3::zeros() {
+                0.0
+            } else {
+                1.0 / d.norm()
+            }
+        };
         let tri = Self {
             a,
             shape: Triangle::new(to_parry(&a), to_parry(&b), to_parry(&c)),
             normal,
             dual_u,
             dual_v,
+            line_scales: [
+                inverse_norm(dual_u),
+                inverse_norm(dual_v),
+                inverse_norm(dual_u + dual_v),
+            ],
             area: mesh.area_of(t),
             centroid: mesh.centroid(t),
             original: t as u32,
@@ -75,16 +92,39 @@ impl Tri {
     /// region, Ericson, *Real-Time Collision Detection*, 2005, §5.1.5), else parry's
     /// projection onto the triangle as a surface (Voronoi regions of its vertices and edges;
     /// degenerate triangles). The two agree on the region's border, where the foot lies on an
-    /// edge.
-    #[inline]
+    /// edge. (The searches call [`Tri::nearest_within`].)
+    #[cfg(test)]
     pub(super) fn nearest(&self, p: &Vector3<f64>) -> Vector3<f64> {
+        self.nearest_within(p, 0.0, f64::INFINITY)
+            .expect("every triangle is within an infinite limit")
+    }
+
+    /// [`Tri::nearest`], or `None` when the triangle is surely farther from `p` than
+    /// `sqrt(limit2)`, which spares parry's projection of a triangle the search would
+    /// discard: outside the face region, the triangle lies beyond each edge line its foot is
+    /// outside of (`u < 0`, `v < 0` or `u + v > 1`), so the foot's distance to that line,
+    /// with `height` (a lower bound on `p`'s distance to the plane, [`Plane::height`]),
+    /// bounds the distance from below (Pythagoras across the plane), here less 1e-9 of it
+    /// for rounding. A triangle within the limit gives the same point as [`Tri::nearest`].
+    #[inline]
+    pub(super) fn nearest_within(
+        &self,
+        p: &Vector3<f64>,
+        height: f64,
+        limit2: f64,
+    ) -> Option<Vector3<f64>> {
         let ap = p - self.a;
         let (u, v) = (self.dual_u.dot(&ap), self.dual_v.dot(&ap));
         if u >= 0.0 && v >= 0.0 && u + v <= 1.0 && self.dual_u != Vector3::zeros() {
-            return p - self.normal.dot(&ap) * self.normal;
+            return Some(p - self.normal.dot(&ap) * self.normal);
+        }
+        let [su, sv, sw] = self.line_scales;
+        let beyond = (-u * su).max(-v * sv).max((u + v - 1.0) * sw).max(0.0);
+        if (height * height + beyond * beyond) * (1.0 - 1e-9) > limit2 {
+            return None;
         }
         let q = self.shape.project_local_point(to_parry(p), false).point;
-        Vector3::new(q.x, q.y, q.z)
+        Some(Vector3::new(q.x, q.y, q.z))
     }
 }
 
@@ -155,10 +195,14 @@ mod tests {
     /// The nearest point of a triangle ([`Tri::nearest`]: the face region's foot, or parry's
     /// projection) against the plane-or-edges distance ([`point_triangle_distance`]) and
     /// against parry's projection alone: random triangles (acute, obtuse, thin) and points all
-    /// around them, in every region; and the plane test's lower bound ([`Plane::height`]).
+    /// around them, in every region; the plane test's lower bound ([`Plane::height`]); and
+    /// [`Tri::nearest_within`]: at limits from 0.5 to 1.5 times the distance, `None` only for
+    /// a triangle beyond the limit (the bound a true lower bound), else the same point (the
+    /// same bits); and `None` often (the test not vacuous: more than a tenth of the cases).
     #[test]
     fn nearest_point_of_a_triangle_is_exact() {
         let mut rng = Lcg(31);
+        let mut spared = 0;
         let mut r3 = |k: f64| Vector3::new(rng.uniform(), rng.uniform(), rng.uniform()) * k;
         for i in 0..20_000 {
             let (a, b) = (r3(1.0), r3(1.0));
@@ -184,6 +228,15 @@ mod tests {
                 "{i}: {nearest} vs {by_parry}"
             );
             assert!(plane.height(&p) <= exact + 1e-15);
+            let limit = exact * (0.5 + (i % 11) as f64 / 10.0);
+            match tri.nearest_within(&p, plane.height(&p), limit * limit) {
+                None => {
+                    assert!(exact > limit, "{i}: spared at {exact} within {limit}");
+                    spared += 1;
+                }
+                Some(point) => assert_eq!(point, nearest, "{i}"),
+            }
         }
+        assert!(spared > 2_000, "{spared} spared of 20000");
     }
 }

@@ -669,7 +669,10 @@ impl Best {
             return;
         }
         let tri = &half.tris[i as usize];
-        let point = tri.nearest(centre);
+        // (A triangle surely beyond the limit is neither kept nor closer than the best.)
+        let Some(point) = tri.nearest_within(centre, height, limit2) else {
+            return;
+        };
         let d2 = (centre - point).norm_squared();
         if d2 < limit2 {
             keep(i, d2, &point);
