@@ -23,7 +23,7 @@
 use super::motion::{BallMotion, RaceMotion};
 use crate::contact::damped_hertz;
 use crate::contact::hertz::{Curvatures, HertzContact, HertzError};
-use crate::contact::quadrature::EllipseQuadrature;
+use crate::contact::quadrature::{EllipseQuadrature, Node};
 use crate::contact::traction::TractionLaw;
 use nalgebra::Vector3;
 
@@ -337,43 +337,32 @@ pub fn contact(
     let dw = ball.angular_velocity - race.angular_velocity;
     let (s0_a, s0_b) = (s0.dot(&e_a), s0.dot(&e_b));
     let (w_n, w_a, w_b) = (dw.dot(&n), dw.dot(&e_a), dw.dot(&e_b));
-    let r_d = groove.deformed_radius;
 
-    // Traction over the ellipse: tau = -mu(|s|) p s/|s|, summed strip by strip (the rule's
-    // nodes come strip by strip; within a strip xi, z and s_b are constant and s_a is linear in
-    // eta). Sums are per unit load; the load multiplies them at the end.
-    let (mut f_a, mut f_b) = (0.0, 0.0);
-    let (mut m_n, mut m_a, mut m_b) = (0.0, 0.0, 0.0);
-    let (mut power, mut pv) = (0.0, 0.0);
+    // Traction over the ellipse: tau = -mu(|s|) p s/|s| (module docs), per unit load; the
+    // load multiplies the sums at the end.
+    let slips = SlipField {
+        a,
+        b,
+        deformed_radius: groove.deformed_radius,
+        to_centre,
+        s0_a,
+        s0_b,
+        w_n,
+        w_a,
+        w_b,
+    };
     let quadrature = &settings.quadrature;
-    for strip in quadrature.nodes().chunks_exact(quadrature.minor_points()) {
-        let xi = a * strip[0].x;
-        let z = r_d - (r_d * r_d - xi * xi).max(0.0).sqrt();
-        let s_a_strip = s0_a - z * w_b;
-        let s_b = s0_b + xi * w_n + z * w_a;
-        let (mut sum_a, mut sum_b, mut sum_eta_a) = (0.0, 0.0, 0.0);
-        for node in strip {
-            let eta = b * node.y;
-            let s_a = s_a_strip - eta * w_n;
-            let speed_squared = s_a * s_a + s_b * s_b;
-            let speed = speed_squared.sqrt();
-            let k = node.weight * coefficient_over_slip(&settings.traction, speed);
-            sum_a -= k * s_a;
-            sum_b -= k * s_b;
-            sum_eta_a -= k * s_a * eta;
-            power += k * speed_squared;
-            pv += node.weight * speed;
-        }
-        let lever = to_centre - z;
-        f_a += sum_a;
-        f_b += sum_b;
-        m_n += xi * sum_b - sum_eta_a;
-        m_a += lever * sum_a;
-        m_b += lever * sum_b;
-    }
-    let (f_a, f_b) = (load * f_a, load * f_b);
-    let (m_n, m_a, m_b) = (load * m_n, load * m_a, load * m_b);
-    let (power, pv) = (load * power, load * pv);
+    let nodes = quadrature.nodes();
+    let law = &settings.traction;
+    // The default rule's strips of 3 as arrays: the loop over a strip unrolled, no bounds
+    // checks (the same arithmetic in the same order as any other width).
+    let sums = match quadrature.minor_points() {
+        3 => traction_sums(nodes.as_chunks::<3>().0.iter(), &slips, law),
+        m => traction_sums(nodes.chunks_exact(m), &slips, law),
+    };
+    let (f_a, f_b) = (load * sums.f_a, load * sums.f_b);
+    let (m_n, m_a, m_b) = (load * sums.m_n, load * sums.m_a, load * sums.m_b);
+    let (power, pv) = (load * sums.power, load * sums.pv);
     let force_on_ball = -load * n + f_a * e_a + f_b * e_b;
     let moment_on_ball = m_n * n + m_a * e_b - m_b * e_a;
     Some(ContactOutput {
@@ -391,6 +380,83 @@ pub fn contact(
         mean_slip_speed: pv / load,
         spin: w_n,
     })
+}
+
+/// The slip over a contact ellipse of semi-axes `a`, `b` (module docs): at a node `(xi, eta)`
+/// `s_a = s0_a - z w_b - eta w_n`, `s_b = s0_b + xi w_n + z w_a`, `z` the depth of the deformed
+/// groove section (radius `deformed_radius`) below the ellipse's plane at `xi`; `to_centre`
+/// from the ball's centre to the ellipse's (the lever of the traction, less `z`).
+struct SlipField {
+    a: f64,
+    b: f64,
+    deformed_radius: f64,
+    to_centre: f64,
+    s0_a: f64,
+    s0_b: f64,
+    w_n: f64,
+    w_a: f64,
+    w_b: f64,
+}
+
+/// The traction's force, moments (`n`, `e_a`, `e_b` components), friction power and the
+/// Archard integral `sum w |s|`, per unit load.
+struct TractionSums {
+    f_a: f64,
+    f_b: f64,
+    m_n: f64,
+    m_a: f64,
+    m_b: f64,
+    power: f64,
+    pv: f64,
+}
+
+/// The traction sums over the rule's `strips` (each strip's nodes share `x`; within a strip
+/// `xi`, `z` and `s_b` are constant and `s_a` is linear in `eta`), in the rule's order.
+#[inline(always)]
+fn traction_sums<'n, S: AsRef<[Node]> + ?Sized + 'n>(
+    strips: impl Iterator<Item = &'n S>,
+    f: &SlipField,
+    law: &TractionLaw,
+) -> TractionSums {
+    let r_d = f.deformed_radius;
+    let (mut f_a, mut f_b) = (0.0, 0.0);
+    let (mut m_n, mut m_a, mut m_b) = (0.0, 0.0, 0.0);
+    let (mut power, mut pv) = (0.0, 0.0);
+    for strip in strips {
+        let strip = strip.as_ref();
+        let xi = f.a * strip[0].x;
+        let z = r_d - (r_d * r_d - xi * xi).max(0.0).sqrt();
+        let s_a_strip = f.s0_a - z * f.w_b;
+        let s_b = f.s0_b + xi * f.w_n + z * f.w_a;
+        let (mut sum_a, mut sum_b, mut sum_eta_a) = (0.0, 0.0, 0.0);
+        for node in strip {
+            let eta = f.b * node.y;
+            let s_a = s_a_strip - eta * f.w_n;
+            let speed_squared = s_a * s_a + s_b * s_b;
+            let speed = speed_squared.sqrt();
+            let k = node.weight * coefficient_over_slip(law, speed);
+            sum_a -= k * s_a;
+            sum_b -= k * s_b;
+            sum_eta_a -= k * s_a * eta;
+            power += k * speed_squared;
+            pv += node.weight * speed;
+        }
+        let lever = f.to_centre - z;
+        f_a += sum_a;
+        f_b += sum_b;
+        m_n += xi * sum_b - sum_eta_a;
+        m_a += lever * sum_a;
+        m_b += lever * sum_b;
+    }
+    TractionSums {
+        f_a,
+        f_b,
+        m_n,
+        m_a,
+        m_b,
+        power,
+        pv,
+    }
 }
 
 /// `mu(s) / s`, the factor that turns a slip vector into a traction vector. Below
