@@ -468,14 +468,31 @@ impl PocketQuery {
                 }
             }
             let (search, near, leaves) = if soft {
-                let (search, leaves) = half.nearest_soft_keeping(
-                    &self.axis,
-                    c,
-                    look,
-                    SOFT_LENGTH,
-                    window,
-                    NEAR_MARGIN,
-                );
+                // The kept search found the nearest distance `kept.clear` (its leaves known),
+                // so from `c` the nearest is at most that plus the move (the triangle
+                // inequality): the descent starts from that limit and passes over the nodes
+                // beyond it, with the same result (every triangle within the nearest distance
+                // plus the window is measured from any starting limit above it).
+                let seeded = same_look && kept.leaves.is_known();
+                let reach = if seeded {
+                    ((kept.clear + moved) * (1.0 + 1e-12)).min(look)
+                } else {
+                    look
+                };
+                let search_to = |limit| {
+                    half.nearest_soft_keeping(
+                        &self.axis,
+                        c,
+                        limit,
+                        SOFT_LENGTH,
+                        window,
+                        NEAR_MARGIN,
+                    )
+                };
+                let (mut search, mut leaves) = search_to(reach);
+                if search.0.is_none() && reach < look {
+                    (search, leaves) = search_to(look);
+                }
                 (search, NearSet::default(), leaves)
             } else {
                 let (found, searched, near) =
