@@ -175,7 +175,8 @@ fn after_three_revolutions() -> (Setup, cagewear::dynamics::State) {
 
 /// Reference: the land's symmetry about the bearing axis. With the cage turned about the
 /// guiding race's axis by 0.7 rad (its centre's offset from the race's centre, its velocity,
-/// angular velocity and orientation: the whirl over the 8 steps `W` is kept), the cage's
+/// angular velocity and orientation: the whirl over 8 steps; 1.05 rad over the 12 `W` is kept
+/// now), the cage's
 /// block formed there equals the block formed before, carried by `carry_jacobian`, to 5 % of
 /// the largest entry of each vector's rows (measured 3.0 %, in the stiffness columns only: the
 /// land's faces are flat, so its forward differences along `y` and `z` see a little of the

@@ -249,9 +249,11 @@ fn integrate(
     loop {
         if t >= next_sample - 1e-12 * period {
             // The derivative the next step starts from: the equations' contacts are then those
-            // of (t, y), so sampling costs no evaluation of its own.
+            // of (t, y), so sampling costs no evaluation of its own. The next step goes to the
+            // next sample (or the end).
+            let next_target = (t_start + (sample_index + 1) as f64 * dt_sample).min(t_end);
             integrator
-                .derivative_at(&mut equations, t, &y, None)
+                .derivative_at(&mut equations, t, &y, Some(next_target))
                 .map_err(|e| fail(t, reason(e), &y, start))?;
             samples += 1;
             sink.record(&sample(&equations));

@@ -706,9 +706,11 @@ impl Integrator {
     /// Before a step towards `next_target` if known: the linearly
     /// implicit method's first trial of it is then factored (`I - h gamma W`) while the
     /// evaluation's other threads take their share (with `W` kept, the factors depend on the
-    /// trial's length alone: the same factors, earlier; the trial finds them made). Not known,
-    /// the controller's proposed step is factored, which a trial that lands or splits does
-    /// not use.
+    /// trial's length and the factors before it alone: the same factors the trial would make,
+    /// earlier; the trial finds them made). Not known, nothing is factored ahead: a guess at
+    /// the trial's length could be kept in its place ([`rosenbrock::Jacobian::factor`] keeps
+    /// factors within a rounding of the length), and the trajectory would then depend on
+    /// whether the caller knew the next target.
     fn ensure_k0<S: OdeSystem>(
         &mut self,
         system: &mut S,
@@ -724,9 +726,9 @@ impl Integrator {
         self.stats.rhs_evaluations += 1;
         // (No step follows from the run's end.)
         let w_kept = self.settings.method == Method::Ros34pw2 && self.w_valid;
-        let prefactor = (w_kept && next_target.is_none_or(|end| end > t))
-            .then(|| next_target.map_or(self.h, |end| self.trial_length(self.h, t, end).0))
-            .map(|h_try| h_try * rosenbrock::ROS34PW2.gamma);
+        let prefactor = next_target
+            .filter(|&end| w_kept && end > t)
+            .map(|end| self.trial_length(self.h, t, end).0 * rosenbrock::ROS34PW2.gamma);
         if w_kept {
             system.carry_jacobian(y, &mut self.jacobian);
         }

@@ -24,8 +24,9 @@
 //! **A kept `W` must still resemble `df/dy`.** The order holds with any `W`, but the error
 //! constant of a stiff component grows with `h |J - W|`: a `W` whose stiff block has turned
 //! away from the Jacobian's makes the error of that component, and so the step, as if it were
-//! explicit. Kept for 8 steps (12 now), the bearing's blocks would turn with the motion: each
-//! ball's spin with its orbit (0.27 rad) and the cage's land contact with its whirl (0.7 rad). So
+//! explicit. Kept for 8 steps, the bearing's blocks would turn with the motion: each ball's spin
+//! with its orbit (0.27 rad) and the cage's land contact with its whirl (0.7 rad; 0.4 and 1.05
+//! rad over the 12 steps `W` is kept now). So
 //! the balls' spins are held in their orbits' frames (`state::BallCoordinates`) and the
 //! system carries the cage's block along its whirl before every step that keeps `W`
 //! (`OdeSystem::carry_jacobian`); at the reference operating point the steps fell from 111 to
