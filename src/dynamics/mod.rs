@@ -219,7 +219,9 @@ fn integrate(
     // A run that continues an earlier one (its start later than 0) does not repeat the sample
     // the earlier one ended with.
     let mut sample_index: u64 = if t_start > 0.0 { 1 } else { 0 };
-    let mut next_sample = t_start + sample_index as f64 * dt_sample;
+    // The time of sample `index` (a step goes to the next one, or to the run's end).
+    let sample_time = |index: u64| t_start + index as f64 * dt_sample;
+    let mut next_sample = sample_time(sample_index);
     let fail = |t: f64, reason: String, y: &[f64], template: &State| {
         let mut state = template.clone();
         state.unpack_in(coordinates, t, y);
@@ -251,14 +253,14 @@ fn integrate(
             // The derivative the next step starts from: the equations' contacts are then those
             // of (t, y), so sampling costs no evaluation of its own. The next step goes to the
             // next sample (or the end).
-            let next_target = (t_start + (sample_index + 1) as f64 * dt_sample).min(t_end);
+            let next_target = sample_time(sample_index + 1).min(t_end);
             integrator
                 .derivative_at(&mut equations, t, &y, Some(next_target))
                 .map_err(|e| fail(t, reason(e), &y, start))?;
             samples += 1;
             sink.record(&sample(&equations));
             sample_index += 1;
-            next_sample = t_start + sample_index as f64 * dt_sample;
+            next_sample = sample_time(sample_index);
         }
         if t >= t_end * (1.0 - 1e-12) {
             break;
@@ -283,7 +285,7 @@ fn integrate(
                 let next_target = if t < target * (1.0 - 1e-15) {
                     target
                 } else {
-                    (t_start + (sample_index + 1) as f64 * dt_sample).min(t_end)
+                    sample_time(sample_index + 1).min(t_end)
                 };
                 integrator
                     .derivative_at(&mut equations, t, &y, Some(next_target))

@@ -202,9 +202,9 @@ impl Layout {
 /// `(v h)^2 / 2r`; and its spin, nearly constant in the orbit's frame, is not turned with the
 /// orbit, as its bearing-frame components are (the stiff traction's Jacobian in them turns
 /// by the azimuth the ball has moved since it was formed: 0.27 rad over 8 steps, 0.4 over the
-/// 12 the fast path keeps it now, which made the balls' spins set the step). The linearly implicit
-/// integrator needs both (see `dynamics/integrator/rosenbrock.rs`); the explicit ones keep
-/// Cartesian. The orientation is the same in both.
+/// 12 the fast path keeps it now, which made the balls' spins set the step). The linearly
+/// implicit integrator needs both (see `dynamics/integrator/rosenbrock.rs`); the explicit ones
+/// keep Cartesian. The orientation is the same in both.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum BallCoordinates {
     Cartesian,
