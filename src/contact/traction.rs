@@ -95,6 +95,20 @@ impl TractionLaw {
         }
     }
 
+    /// [`TractionLaw::coefficient`] at each of the speeds `s`, the same arithmetic lane by
+    /// lane: the form is matched once, so that the lanes' loop vectorises.
+    #[inline(always)]
+    pub fn coefficients<const L: usize>(&self, s: &[f64; L]) -> [f64; L] {
+        match self.0 {
+            Form::LinearToLimit {
+                slope,
+                limit,
+                slip_at_limit,
+            } => s.map(|s| if s >= slip_at_limit { limit } else { slope * s }),
+            Form::Exponential { a, b, c, d } => s.map(|s| (a + b * s) * (-c * s).exp() + d),
+        }
+    }
+
     /// The largest slope dμ/ds over s ≥ 0, s/m (the supremum, which for a falling curve is
     /// its asymptote 0).
     ///

@@ -354,11 +354,11 @@ pub fn contact(
     let quadrature = &settings.quadrature;
     let nodes = quadrature.nodes();
     let law = &settings.traction;
-    // The default rule's strips of 3 as arrays: the loop over a strip unrolled, no bounds
-    // checks (the same arithmetic in the same order as any other width).
+    // The default rule's strips of 3 four at a time, lane by lane (the same arithmetic in the
+    // same order as any other width).
     let sums = match quadrature.minor_points() {
-        3 => traction_sums(nodes.as_chunks::<3>().0.iter(), &slips, law),
-        m => traction_sums(nodes.chunks_exact(m), &slips, law),
+        3 => traction_sums_of_threes(nodes.as_chunks::<3>().0, &slips, law),
+        m => traction_sums(nodes.chunks_exact(m), &slips, law, TractionSums::default()),
     };
     let (f_a, f_b) = (load * sums.f_a, load * sums.f_b);
     let (m_n, m_a, m_b) = (load * sums.m_n, load * sums.m_a, load * sums.m_b);
@@ -400,6 +400,7 @@ struct SlipField {
 
 /// The traction's force, moments (`n`, `e_a`, `e_b` components), friction power and the
 /// Archard integral `sum w |s|`, per unit load.
+#[derive(Default)]
 struct TractionSums {
     f_a: f64,
     f_b: f64,
@@ -410,63 +411,137 @@ struct TractionSums {
     pv: f64,
 }
 
-/// The traction sums over the rule's `strips` (each strip's nodes share `x`; within a strip
-/// `xi`, `z` and `s_b` are constant and `s_a` is linear in `eta`), in the rule's order.
+/// A strip's slip (each strip's nodes share `x`; within a strip `xi`, `z` and `s_b` are
+/// constant and `s_a` is linear in `eta`): `xi`, `z`, `s_a` at `eta = 0`, `s_b`.
+#[inline(always)]
+fn strip_slip(f: &SlipField, x: f64) -> [f64; 4] {
+    let r_d = f.deformed_radius;
+    let xi = f.a * x;
+    let z = r_d - (r_d * r_d - xi * xi).max(0.0).sqrt();
+    [xi, z, f.s0_a - z * f.w_b, f.s0_b + xi * f.w_n + z * f.w_a]
+}
+
+/// A node's traction terms: `eta`, `s_a`, `|s|^2`, `|s|`, and `k = w mu(|s|) / |s|` (below
+/// `SLIP_FLOOR` the slip direction is meaningless and `mu / s` is held at its value there,
+/// which for a curve rising linearly from zero is exact).
+struct NodeTerms {
+    eta: f64,
+    s_a: f64,
+    speed_squared: f64,
+    speed: f64,
+    k: f64,
+    weight: f64,
+}
+
+const SLIP_FLOOR: f64 = 1e-9;
+
+impl TractionSums {
+    /// Adds a strip at `xi`, `z` (its slip `s_b`) of the nodes `nodes`, in their order.
+    #[inline(always)]
+    fn add_strip(
+        &mut self,
+        f: &SlipField,
+        [xi, z, s_b]: [f64; 3],
+        nodes: impl Iterator<Item = NodeTerms>,
+    ) {
+        let (mut sum_a, mut sum_b, mut sum_eta_a) = (0.0, 0.0, 0.0);
+        for t in nodes {
+            sum_a -= t.k * t.s_a;
+            sum_b -= t.k * s_b;
+            sum_eta_a -= t.k * t.s_a * t.eta;
+            self.power += t.k * t.speed_squared;
+            self.pv += t.weight * t.speed;
+        }
+        let lever = f.to_centre - z;
+        self.f_a += sum_a;
+        self.f_b += sum_b;
+        self.m_n += xi * sum_b - sum_eta_a;
+        self.m_a += lever * sum_a;
+        self.m_b += lever * sum_b;
+    }
+}
+
+/// The traction sums over the rule's `strips`, in the rule's order, strip by strip.
 #[inline(always)]
 fn traction_sums<'n, S: AsRef<[Node]> + ?Sized + 'n>(
     strips: impl Iterator<Item = &'n S>,
     f: &SlipField,
     law: &TractionLaw,
+    mut sums: TractionSums,
 ) -> TractionSums {
-    let r_d = f.deformed_radius;
-    let (mut f_a, mut f_b) = (0.0, 0.0);
-    let (mut m_n, mut m_a, mut m_b) = (0.0, 0.0, 0.0);
-    let (mut power, mut pv) = (0.0, 0.0);
     for strip in strips {
         let strip = strip.as_ref();
-        let xi = f.a * strip[0].x;
-        let z = r_d - (r_d * r_d - xi * xi).max(0.0).sqrt();
-        let s_a_strip = f.s0_a - z * f.w_b;
-        let s_b = f.s0_b + xi * f.w_n + z * f.w_a;
-        let (mut sum_a, mut sum_b, mut sum_eta_a) = (0.0, 0.0, 0.0);
-        for node in strip {
+        let [xi, z, s_a_strip, s_b] = strip_slip(f, strip[0].x);
+        let terms = strip.iter().map(|node| {
             let eta = f.b * node.y;
             let s_a = s_a_strip - eta * f.w_n;
             let speed_squared = s_a * s_a + s_b * s_b;
             let speed = speed_squared.sqrt();
-            let k = node.weight * coefficient_over_slip(law, speed);
-            sum_a -= k * s_a;
-            sum_b -= k * s_b;
-            sum_eta_a -= k * s_a * eta;
-            power += k * speed_squared;
-            pv += node.weight * speed;
-        }
-        let lever = f.to_centre - z;
-        f_a += sum_a;
-        f_b += sum_b;
-        m_n += xi * sum_b - sum_eta_a;
-        m_a += lever * sum_a;
-        m_b += lever * sum_b;
+            let s = speed.max(SLIP_FLOOR);
+            let [mu] = law.coefficients(&[s]);
+            NodeTerms {
+                eta,
+                s_a,
+                speed_squared,
+                speed,
+                k: node.weight * (mu / s),
+                weight: node.weight,
+            }
+        });
+        sums.add_strip(f, [xi, z, s_b], terms);
     }
-    TractionSums {
-        f_a,
-        f_b,
-        m_n,
-        m_a,
-        m_b,
-        power,
-        pv,
-    }
+    sums
 }
 
-/// `mu(s) / s`, the factor that turns a slip vector into a traction vector. Below
-/// `SLIP_FLOOR` the slip direction is meaningless and the factor is held at its value there,
-/// which for a curve rising linearly from zero is exact.
-#[inline]
-fn coefficient_over_slip(law: &TractionLaw, speed: f64) -> f64 {
-    const SLIP_FLOOR: f64 = 1e-9;
-    let s = speed.max(SLIP_FLOOR);
-    law.coefficient(s) / s
+/// Strips taken together in [`traction_sums_of_threes`].
+const LANES: usize = 4;
+
+/// [`traction_sums`] over the default rule's strips of three, the same bits: the slips, their
+/// square roots and the law's factors of [`LANES`] strips at a time, lane by lane (so that
+/// they vectorise), then summed strip by strip in the rule's order as there; the strips left
+/// over by [`traction_sums`] itself.
+fn traction_sums_of_threes(strips: &[[Node; 3]], f: &SlipField, law: &TractionLaw) -> TractionSums {
+    let (blocks, rest) = strips.as_chunks::<LANES>();
+    let mut sums = TractionSums::default();
+    for block in blocks {
+        // Lane `l` is strip `l` of the block; `[j][l]` its node `j`.
+        let slip: [[f64; 4]; LANES] = std::array::from_fn(|l| strip_slip(f, block[l][0].x));
+        let s_a_strip: [f64; LANES] = std::array::from_fn(|l| slip[l][2]);
+        let s_b: [f64; LANES] = std::array::from_fn(|l| slip[l][3]);
+        let mut eta = [[0.0; LANES]; 3];
+        let mut s_a = [[0.0; LANES]; 3];
+        let mut speed_squared = [[0.0; LANES]; 3];
+        let mut speed = [[0.0; LANES]; 3];
+        let mut k = [[0.0; LANES]; 3];
+        for j in 0..3 {
+            let y: [f64; LANES] = std::array::from_fn(|l| block[l][j].y);
+            let weight: [f64; LANES] = std::array::from_fn(|l| block[l][j].weight);
+            for l in 0..LANES {
+                eta[j][l] = f.b * y[l];
+                s_a[j][l] = s_a_strip[l] - eta[j][l] * f.w_n;
+                speed_squared[j][l] = s_a[j][l] * s_a[j][l] + s_b[l] * s_b[l];
+                speed[j][l] = speed_squared[j][l].sqrt();
+            }
+            let s = speed[j].map(|v| v.max(SLIP_FLOOR));
+            let mu = law.coefficients(&s);
+            for l in 0..LANES {
+                k[j][l] = weight[l] * (mu[l] / s[l]);
+            }
+        }
+        for l in 0..LANES {
+            let [xi, z, _, s_b] = slip[l];
+            let terms = (0..3).map(|j| NodeTerms {
+                eta: eta[j][l],
+                s_a: s_a[j][l],
+                speed_squared: speed_squared[j][l],
+                speed: speed[j][l],
+                k: k[j][l],
+                weight: block[l][j].weight,
+            });
+            sums.add_strip(f, [xi, z, s_b], terms);
+        }
+    }
+    traction_sums(rest.iter(), f, law, sums)
 }
 
 #[cfg(test)]
@@ -592,6 +667,60 @@ mod tests {
                     got[k],
                     exact[k]
                 );
+            }
+        }
+    }
+
+    /// The default rule's strips of three taken four at a time give the strip-by-strip sums
+    /// bit for bit (the same arithmetic, summed in the same order), for both traction forms,
+    /// with strips left over (5 x 3 nodes: one block and one strip) and without (16 x 3), over
+    /// random slip fields.
+    #[test]
+    fn strips_of_three_by_lanes_are_the_strip_by_strip_sums() {
+        let laws = [
+            TractionLaw::new(&TractionCurve::LinearToLimit {
+                limit: 0.15,
+                slip_at_limit_m_s: 0.1,
+            }),
+            TractionLaw::new(&TractionCurve::Exponential {
+                a: -0.02,
+                b_s_per_m: 0.8,
+                c_s_per_m: 2.0,
+                d: 0.02,
+            }),
+        ];
+        let mut seed = 7u64;
+        let mut uniform = move || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        for major in [5, 16] {
+            let quadrature = EllipseQuadrature::new(major, 3);
+            assert_eq!(quadrature.minor_points(), 3);
+            let nodes = quadrature.nodes();
+            for law in &laws {
+                for _ in 0..200 {
+                    let f = SlipField {
+                        a: 1e-3 * (1.0 + uniform()),
+                        b: 1e-4 * (1.0 + uniform()),
+                        deformed_radius: 4e-3 * (1.5 + uniform()),
+                        to_centre: 3.9e-3,
+                        s0_a: 0.2 * uniform(),
+                        s0_b: 0.2 * uniform(),
+                        w_n: 200.0 * uniform(),
+                        w_a: 100.0 * uniform(),
+                        w_b: 100.0 * uniform(),
+                    };
+                    let lanes = traction_sums_of_threes(nodes.as_chunks::<3>().0, &f, law);
+                    let strips =
+                        traction_sums(nodes.chunks_exact(3), &f, law, TractionSums::default());
+                    let bits = |t: &TractionSums| {
+                        [t.f_a, t.f_b, t.m_n, t.m_a, t.m_b, t.power, t.pv].map(f64::to_bits)
+                    };
+                    assert_eq!(bits(&lanes), bits(&strips));
+                }
             }
         }
     }

@@ -960,7 +960,7 @@ mod arrowhead {
             border: (27..33).collect(),
         };
         let mut next = uniform_values(99_u64);
-        let mut fill = |w: &mut Jacobian, values: &mut dyn FnMut() -> f64| {
+        let fill = |w: &mut Jacobian, values: &mut dyn FnMut() -> f64| {
             for j in 0..3 {
                 w.block(j).iter_mut().for_each(|v| *v = values());
                 if j < 2 {
