@@ -92,7 +92,9 @@ pub struct Params {
     pub pocket: PocketSettings,
     /// Each pocket's frame in the cage and its surface (pocket frame), at speed.
     pub pocket_frames: Vec<PocketFrame>,
-    pub pocket_queries: Vec<PocketQuery>,
+    /// Each pocket's contact query; pockets of equal meshes share one (at the start of a run
+    /// every pocket is the same mesh).
+    pub pocket_queries: Vec<Arc<PocketQuery>>,
     pub guide_faces: GuideFaces,
     pub land: Land,
     pub land_settings: LandSettings,
@@ -192,14 +194,20 @@ impl Params {
             model.ball_pocket.friction_coefficient,
             model.balls.mass,
         )?;
-        let pocket_queries = surfaces
-            .pocket_meshes
+        let meshes = &surfaces.pocket_meshes;
+        let first = crate::geometry::mesh::first_equal(meshes);
+        let distinct: Vec<usize> = (0..meshes.len()).filter(|&j| first[j] == j).collect();
+        let built = distinct
             .par_iter()
-            .map(|mesh| {
-                PocketQuery::new(mesh, surfaces.pocket_axis)
-                    .map(|q| q.with_normal(model.pocket_contact_normal))
+            .map(|&j| {
+                PocketQuery::new(&meshes[j], surfaces.pocket_axis)
+                    .map(|q| Arc::new(q.with_normal(model.pocket_contact_normal)))
             })
             .collect::<Result<Vec<_>, _>>()?;
+        let pocket_queries = first
+            .iter()
+            .map(|k| Arc::clone(&built[distinct.binary_search(k).expect("a first is distinct")]))
+            .collect();
         let land = guide_land(model, geometry);
         // Faces further than a millimetre (four times the land clearance) outside the land's
         // axial stretches never reach it.

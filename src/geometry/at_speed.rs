@@ -131,10 +131,17 @@ impl CageSurfaces {
 }
 
 impl RestSurfaces {
-    /// Every mesh checked for orientation, degenerate and non-manifold triangles; `pockets` and
-    /// `guide` name where they came from for the message.
+    /// Every mesh checked for orientation, degenerate and non-manifold triangles (a pocket
+    /// equal to one before it, as those of a cage as made are, by that one's check);
+    /// `pockets` and `guide` name where they came from for the message.
     pub fn validate(&self, model: &Model, pockets: &str, guide: &str) -> Result<(), SurfacesError> {
-        for (j, p) in self.pockets.iter().enumerate() {
+        let first = mesh::first_equal(&self.pockets);
+        for (j, p) in self
+            .pockets
+            .iter()
+            .enumerate()
+            .filter(|&(j, _)| first[j] == j)
+        {
             mesh::validate(p, generate::pocket_orientation(model.cage.pocket_shape)).map_err(
                 |source| SurfacesError::Invalid {
                     what: "pocket mesh",

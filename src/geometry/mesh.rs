@@ -434,6 +434,16 @@ pub fn check_basic(mesh: &Mesh) -> Result<(), GeometryError> {
     Ok(())
 }
 
+/// For each mesh of `meshes`, the index of the first one equal to it (itself if none before
+/// it is): the work a mesh asks for (its validation, its contact queries) is done once for
+/// each distinct mesh. The pockets of a cage as made are one mesh; a comparison stops at the
+/// first vertex that differs.
+pub fn first_equal(meshes: &[Mesh]) -> Vec<usize> {
+    (0..meshes.len())
+        .map(|j| (0..j).find(|&k| meshes[k] == meshes[j]).unwrap_or(j))
+        .collect()
+}
+
 /// Check a mesh before it is used: vertex indices in range, finite vertices, no degenerate
 /// triangle (a repeated index, or an area below [`DEGENERATE_AREA_FRACTION`] of the bounding
 /// box diagonal squared), no inverted triangle (its normal pointing away from the side
