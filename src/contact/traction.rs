@@ -79,24 +79,12 @@ impl TractionLaw {
     /// it just below s_lim (continuous to rounding).
     #[inline]
     pub fn coefficient(&self, s: f64) -> f64 {
-        match self.0 {
-            Form::LinearToLimit {
-                slope,
-                limit,
-                slip_at_limit,
-            } => {
-                if s >= slip_at_limit {
-                    limit
-                } else {
-                    slope * s
-                }
-            }
-            Form::Exponential { a, b, c, d } => (a + b * s) * (-c * s).exp() + d,
-        }
+        let [mu] = self.coefficients(&[s]);
+        mu
     }
 
-    /// [`TractionLaw::coefficient`] at each of the speeds `s`, the same arithmetic lane by
-    /// lane: the form is matched once, so that the lanes' loop vectorises.
+    /// [`TractionLaw::coefficient`] at each of the speeds `s` (its one implementation), lane
+    /// by lane: the form is matched once, so that the lanes' loop vectorises.
     #[inline(always)]
     pub fn coefficients<const L: usize>(&self, s: &[f64; L]) -> [f64; L] {
         match self.0 {

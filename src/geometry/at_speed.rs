@@ -5,8 +5,9 @@
 //! Growth: every vertex moves radially (from the cage axis) by the cage's centrifugal radial
 //! displacement at its radius ([`crate::operating::cage_radial_displacement`]), so the pockets
 //! move out with the pitch circle and open circumferentially by the hoop strain `u/r`, and the
-//! bore grows away from the land. The pocket mesh, shared by all pockets while they are alike,
-//! is expressed in the frame of a pocket centred on the grown pitch circle.
+//! bore grows away from the land. Each pocket's mesh is expressed in the frame of a pocket
+//! centred on the grown pitch circle; pockets whose meshes are equal (all of them, as made)
+//! are validated once and share one contact query ([`super::mesh::first_equal`]).
 
 use super::GeometryError;
 use super::generate::{self, PocketFrame};

@@ -434,23 +434,24 @@ pub fn check_basic(mesh: &Mesh) -> Result<(), GeometryError> {
     Ok(())
 }
 
-/// For each mesh of `meshes`, the index of the first one equal to it (itself if none before
-/// it is): the work a mesh asks for (its validation, its contact queries) is done once for
-/// each distinct mesh. The pockets of a cage as made are one mesh; a comparison stops at the
-/// first vertex that differs.
+/// For each mesh of `meshes`, the index of the first one equal to it bit for bit (itself if
+/// none before it is): the work a mesh asks for (its validation, its contact queries) is done
+/// once for each distinct mesh. The pockets of a cage as made are one mesh; a comparison stops
+/// at the first vertex that differs.
 pub fn first_equal(meshes: &[Mesh]) -> Vec<usize> {
+    let same = |a: &Mesh, b: &Mesh| {
+        a.triangles == b.triangles
+            && a.vertices.len() == b.vertices.len()
+            && a.vertices
+                .iter()
+                .zip(&b.vertices)
+                .all(|(p, q)| p.map(f64::to_bits) == q.map(f64::to_bits))
+    };
     (0..meshes.len())
-        .map(|j| (0..j).find(|&k| meshes[k] == meshes[j]).unwrap_or(j))
+        .map(|j| (0..j).find(|&k| same(&meshes[k], &meshes[j])).unwrap_or(j))
         .collect()
 }
 
-/// Check a mesh before it is used: vertex indices in range, finite vertices, no degenerate
-/// triangle (a repeated index, or an area below [`DEGENERATE_AREA_FRACTION`] of the bounding
-/// box diagonal squared), no inverted triangle (its normal pointing away from the side
-/// `expect` names, beyond [`INVERTED_COSINE_TOLERANCE`]), every edge used by at most two
-/// triangles, and two triangles sharing an edge traversing it in opposite directions
-/// (consistent orientation). Open boundaries are expected and counted. Returns the first
-/// problem, in this order of checks and in triangle order.
 pub fn validate(mesh: &Mesh, expect: Orientation) -> Result<MeshReport, GeometryError> {
     check_basic(mesh)?;
     let nv = mesh.vertices.len();
@@ -786,5 +787,27 @@ mod tests {
         }
         m.remove_unused_vertices();
         assert_eq!(m, square());
+    }
+
+    /// Each mesh maps to the first mesh equal to it bit for bit: repeated meshes to their
+    /// first copy, a mesh differing in one vertex's sign of zero or in its triangles to itself.
+    #[test]
+    fn equal_meshes_map_to_their_first() {
+        let a = Mesh::new(
+            vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
+            vec![[0, 1, 2]],
+        );
+        let mut signed_zero = a.clone();
+        signed_zero.vertices[0][2] = -0.0;
+        let mut flipped = a.clone();
+        flipped.triangles[0] = [0, 2, 1];
+        let meshes = [
+            a.clone(),
+            signed_zero.clone(),
+            a.clone(),
+            flipped,
+            signed_zero,
+        ];
+        assert_eq!(first_equal(&meshes), vec![0, 1, 0, 3, 1]);
     }
 }

@@ -421,9 +421,8 @@ fn strip_slip(f: &SlipField, x: f64) -> [f64; 4] {
     [xi, z, f.s0_a - z * f.w_b, f.s0_b + xi * f.w_n + z * f.w_a]
 }
 
-/// A node's traction terms: `eta`, `s_a`, `|s|^2`, `|s|`, and `k = w mu(|s|) / |s|` (below
-/// `SLIP_FLOOR` the slip direction is meaningless and `mu / s` is held at its value there,
-/// which for a curve rising linearly from zero is exact).
+/// A node's traction terms: `eta`, `s_a`, `|s|^2`, `|s|`, `k = w mu(|s|) / |s|` and its
+/// weight `w`.
 struct NodeTerms {
     eta: f64,
     s_a: f64,
@@ -433,6 +432,8 @@ struct NodeTerms {
     weight: f64,
 }
 
+/// Below this slip speed (m/s) its direction is meaningless and `mu / s` is held at its value
+/// there, which for a curve rising linearly from zero is exact.
 const SLIP_FLOOR: f64 = 1e-9;
 
 impl TractionSums {
@@ -674,7 +675,7 @@ mod tests {
     /// The default rule's strips of three taken four at a time give the strip-by-strip sums
     /// bit for bit (the same arithmetic, summed in the same order), for both traction forms,
     /// with strips left over (5 x 3 nodes: one block and one strip) and without (16 x 3), over
-    /// random slip fields.
+    /// random slip fields, a quarter of them below the slip floor.
     #[test]
     fn strips_of_three_by_lanes_are_the_strip_by_strip_sums() {
         let laws = [
@@ -701,17 +702,20 @@ mod tests {
             assert_eq!(quadrature.minor_points(), 3);
             let nodes = quadrature.nodes();
             for law in &laws {
-                for _ in 0..200 {
+                for case in 0..200 {
+                    // Every fourth field slips at about 1e-10 m/s, below the floor.
+                    let slip = if case % 4 == 0 { 1e-9 } else { 0.2 };
+                    let spin = if case % 4 == 0 { 1e-6 } else { 1.0 };
                     let f = SlipField {
                         a: 1e-3 * (1.0 + uniform()),
                         b: 1e-4 * (1.0 + uniform()),
                         deformed_radius: 4e-3 * (1.5 + uniform()),
                         to_centre: 3.9e-3,
-                        s0_a: 0.2 * uniform(),
-                        s0_b: 0.2 * uniform(),
-                        w_n: 200.0 * uniform(),
-                        w_a: 100.0 * uniform(),
-                        w_b: 100.0 * uniform(),
+                        s0_a: slip * uniform(),
+                        s0_b: slip * uniform(),
+                        w_n: spin * 200.0 * uniform(),
+                        w_a: spin * 100.0 * uniform(),
+                        w_b: spin * 100.0 * uniform(),
                     };
                     let lanes = traction_sums_of_threes(nodes.as_chunks::<3>().0, &f, law);
                     let strips =
