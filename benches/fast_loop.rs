@@ -7,7 +7,10 @@
 //! largest relative change of any per-ball mean when every tolerance is tightened tenfold, and
 //! where the right-hand side's time goes (the balls' contacts against the cage's), on the fast
 //! path and on the resolved one, with the pockets as made and with every pocket the worn
-//! fixture `meshes/reference/worn-pocket.obj`;
+//! fixture `meshes/reference/worn-pocket.obj` (one mesh, so one contact query for all twelve),
+//! and the default path with the twelve different pockets of the reference life at its end
+//! (`meshes/reference/life-1.354h`, twelve queries, as a life's worn epochs have) against
+//! new pockets, in turn;
 //! then the resolved path (DOPRI5) and the fast path (ROS34PW2) side by side, new, with every
 //! pocket worn, and with the bore worn too (`meshes/reference/worn-bore.obj`, the end of a
 //! reference run's life), each with the pocket contact's normal by the nearest point, by the
@@ -21,6 +24,8 @@ mod common;
 use cagewear::dynamics::integrator::{Integrator, Jacobian, JacobianStructure, OdeSystem};
 use cagewear::dynamics::state::BallCoordinates;
 use cagewear::dynamics::{self, Equations, RunLength, Setup, State};
+use cagewear::geometry::at_speed::CageSurfaces;
+use cagewear::geometry::mesh::{Mesh, read_obj};
 use cagewear::geometry::queries::WallMemory;
 use cagewear::interfaces::motion::BallMotion;
 use cagewear::interfaces::{ball_pocket, ball_race, cage_land};
@@ -49,8 +54,25 @@ fn run_here(
     overrides: &[String],
     revolutions: f64,
 ) -> (SampleStatistics, dynamics::RunReport, f64) {
+    run_with(overrides, None, revolutions)
+}
+
+/// [`run_here`], with the pockets `pockets` (rest meshes, one a pocket) if given.
+fn run_with(
+    overrides: &[String],
+    pockets: Option<&[Mesh]>,
+    revolutions: f64,
+) -> (SampleStatistics, dynamics::RunReport, f64) {
     let model = common::reference(overrides);
-    let setup = Setup::new(&model, &model.operating).expect("setup");
+    let setup = match pockets {
+        None => Setup::new(&model, &model.operating),
+        Some(pockets) => {
+            let mut rest = CageSurfaces::as_made(&model).expect("surfaces");
+            rest.pockets = pockets.to_vec();
+            Setup::with_surfaces(&model, &model.operating, &rest, None)
+        }
+    }
+    .expect("setup");
     let transient = 0.25 * revolutions;
     let period = 2.0 * std::f64::consts::PI / model.operating.shaft_speed;
     let length = RunLength {
@@ -180,6 +202,36 @@ fn main() {
         "every pocket the worn fixture: {:.1} rev/s",
         worn_report.shaft_revolutions / worn_wall
     );
+    // The worn fixture in every pocket is one mesh, so one contact query serves all twelve
+    // (`mesh::first_equal`); a life's worn pockets all differ. The reference life's twelve
+    // pockets at its end (1.354 h, its `run`'s epoch 57): twelve queries, as in a life's worn
+    // epochs; against new pockets, run in turn (the machine's speed drifts).
+    let life: Vec<Mesh> = (0..12)
+        .map(|j| {
+            read_obj(common::repo(&format!(
+                "meshes/reference/life-1.354h/pocket-{j:02}.obj"
+            )))
+            .expect("a life's worn pocket")
+        })
+        .collect();
+    println!(
+        "the reference life's twelve pockets at its end (meshes/reference/life-1.354h) against new, in turn:"
+    );
+    for _ in 0..3 {
+        let (_, new_report, new_wall) = run(&[], revolutions);
+        let (_, life_report, life_wall) = run_with(&[], Some(&life), revolutions);
+        let per_rev = |r: &dynamics::RunReport| r.integrator.steps as f64 / r.shaft_revolutions;
+        let (new_speed, life_speed) = (
+            new_report.shaft_revolutions / new_wall,
+            life_report.shaft_revolutions / life_wall,
+        );
+        println!(
+            "  new {new_speed:.1} rev/s ({:.0} steps/rev), worn {life_speed:.1} rev/s ({:.0} steps/rev): {:.0} % of new",
+            per_rev(&new_report),
+            per_rev(&life_report),
+            100.0 * life_speed / new_speed
+        );
+    }
     cost_shares(
         "every pocket worn, fast path",
         &worn_pockets,
