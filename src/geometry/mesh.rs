@@ -452,6 +452,13 @@ pub fn first_equal(meshes: &[Mesh]) -> Vec<usize> {
         .collect()
 }
 
+/// Check a mesh before it is used: vertex indices in range, finite vertices, no degenerate
+/// triangle (a repeated index, or an area below [`DEGENERATE_AREA_FRACTION`] of the bounding
+/// box diagonal squared), no inverted triangle (its normal pointing away from the side
+/// `expect` names, beyond [`INVERTED_COSINE_TOLERANCE`]), every edge used by at most two
+/// triangles, and two triangles sharing an edge traversing it in opposite directions
+/// (consistent orientation). Open boundaries are expected and counted. Returns the first
+/// problem, in this order of checks and in triangle order.
 pub fn validate(mesh: &Mesh, expect: Orientation) -> Result<MeshReport, GeometryError> {
     check_basic(mesh)?;
     let nv = mesh.vertices.len();
