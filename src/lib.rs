@@ -33,7 +33,7 @@
 //! |---|---|---|
 //! | input | [`scenario`] | the file format (the serde structs are the schema), `--set` overrides, validation, input errors |
 //! | laws | [`contact`] | contact laws as pure functions: Hertz (`hertz`, `damped_hertz`), the land's elastic foundation (`winkler`), traction curves, ellipse quadrature, Coulomb friction, wear laws (`wear_law`) |
-//! | | [`files`], [`statistics`] | whole-file writes; running mean and variance |
+//! | | [`files`], [`statistics`], [`wide_vectors`] | whole-file writes; running mean and variance; the hot kernels compiled also for AVX2, chosen at run time (the same bits) |
 //! | model | [`model`] | the one compiled model: groove geometry in metres, masses and inertias, contact moduli and laws compiled for the hot path, the operating point, run options |
 //! | at speed | [`operating`] | operating geometry at speed: centrifugal ring and cage growth, fits, the land clearance |
 //! | geometry | [`geometry`] | cage meshes: generation, OBJ, validation, growth to speed (`at_speed`), the pocket query (`queries/`, the only code that names parry3d), the land's face search (`land_faces`), azimuth sectors |
@@ -126,3 +126,4 @@ pub mod stability;
 pub mod statistics;
 pub mod sweep;
 pub mod wear;
+pub mod wide_vectors;

@@ -10,7 +10,7 @@ use std::path::Path;
 /// in `EXCEPTIONS`.
 const LAYERS: &[&[&str]] = &[
     &["scenario"],
-    &["contact", "files", "statistics"],
+    &["contact", "files", "statistics", "wide_vectors"],
     &["model"],
     &["operating"],
     &["geometry"],

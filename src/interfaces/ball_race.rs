@@ -279,8 +279,25 @@ pub fn approach_and_stiffness(
 }
 
 /// The contact of `ball` with `groove` on a race moving as `race`; `None` when the ball's
-/// azimuth is undefined (on the axis).
+/// azimuth is undefined (on the axis). Compiled wide where the processor allows
+/// ([`crate::wide_vectors`]: the traction's lanes four at a time).
 pub fn contact(
+    ball: &BallMotion,
+    race: &RaceMotion,
+    groove: &Groove,
+    settings: &ContactSettings,
+) -> Option<ContactOutput> {
+    crate::wide_vectors::wide_vectors!(contact_kernel(
+        ball: &BallMotion,
+        race: &RaceMotion,
+        groove: &Groove,
+        settings: &ContactSettings,
+    ) -> Option<ContactOutput>)
+}
+
+/// [`contact`]'s computation.
+#[inline(always)]
+fn contact_kernel(
     ball: &BallMotion,
     race: &RaceMotion,
     groove: &Groove,
@@ -500,7 +517,9 @@ const LANES: usize = 4;
 /// [`traction_sums`] over the default rule's strips of three, the same bits: the slips, their
 /// square roots and the law's factors of [`LANES`] strips at a time, lane by lane (so that
 /// they vectorise), then summed strip by strip in the rule's order as there; the strips left
-/// over by [`traction_sums`] itself.
+/// over by [`traction_sums`] itself. Always inlined: into [`contact`]'s wide version too,
+/// whose four lanes are what the lanes are for.
+#[inline(always)]
 fn traction_sums_of_threes(strips: &[[Node; 3]], f: &SlipField, law: &TractionLaw) -> TractionSums {
     let (blocks, rest) = strips.as_chunks::<LANES>();
     let mut sums = TractionSums::default();
@@ -645,6 +664,59 @@ mod tests {
         }
     }
 
+    /// Values in [0, 1) from a linear congruential generator (Knuth's MMIX constants), the
+    /// top 53 bits of its state: a fixed, reproducible fill.
+    fn uniform_values(mut seed: u64) -> impl FnMut() -> f64 {
+        move || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
+    /// The race contact compiled for AVX2 (where this processor has it) and for the baseline
+    /// gives the same bits (`crate::wide_vectors`): 500 random states of a ball in the outer
+    /// groove (approach 0 to 20 um, contact angle to about 25 degrees, sliding and spinning),
+    /// the exponential traction law, the default 16 x 3 rule; every output's bits compared.
+    #[test]
+    fn wide_and_baseline_contacts_are_the_same_bits() {
+        let (groove, race, mut settings, _) = setup(16, 3, 0.15);
+        settings.traction = TractionLaw::new(&TractionCurve::Exponential {
+            a: -0.02,
+            b_s_per_m: 0.8,
+            c_s_per_m: 2.0,
+            d: 0.02,
+        });
+        let mut uniform = uniform_values(11);
+        #[cfg(target_arch = "x86_64")]
+        println!(
+            "wide versions on this processor: {}",
+            crate::wide_vectors::available()
+        );
+        let mut touching = 0;
+        for _ in 0..500 {
+            let depth = 20e-6 * uniform();
+            let axial = 1.5e-3 * (uniform() - 0.5);
+            let ball = BallMotion {
+                position: Vector3::new(axial, 0.5 * DM + depth, 0.0),
+                velocity: Vector3::new(0.1, 0.01, 20.0) * (uniform() - 0.5),
+                angular_velocity: Vector3::new(
+                    3e3 * (uniform() - 0.5),
+                    2e4 * (uniform() - 0.5),
+                    1e4 * (uniform() - 0.5),
+                ),
+            };
+            let wide = contact(&ball, &race, &groove, &settings);
+            let baseline =
+                crate::wide_vectors::baseline_only(|| contact(&ball, &race, &groove, &settings));
+            // Debug prints each f64 in its shortest round-trip form: equal strings, equal bits.
+            assert_eq!(format!("{wide:?}"), format!("{baseline:?}"));
+            touching += usize::from(wide.is_some_and(|c| c.load > 0.0));
+        }
+        assert!(touching > 300, "only {touching} of 500 states touch");
+    }
+
     /// The tabulated Hertz constants against the exact solution between the table rows:
     /// 1e-7 relative up to 60 deg, 1e-6 up to 80 deg (rows are even in sin a, so they thin
     /// out towards 90 deg, where no ball bearing runs).
@@ -690,12 +762,9 @@ mod tests {
                 d: 0.02,
             }),
         ];
-        let mut seed = 7u64;
-        let mut uniform = move || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        let mut uniform = {
+            let mut values = uniform_values(7);
+            move || values() - 0.5
         };
         for major in [5, 16] {
             let quadrature = EllipseQuadrature::new(major, 3);
