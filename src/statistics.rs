@@ -1,4 +1,16 @@
-//! Statistics over a run's samples.
+//! Statistics over a run's samples, and the randomised tests' fixed stream of values.
+
+/// Values in [0, 1) from a linear congruential generator (Knuth's MMIX constants), the top
+/// 53 bits of its state: a fixed, reproducible fill for the randomised tests.
+#[cfg(test)]
+pub(crate) fn uniform_values(mut seed: u64) -> impl FnMut() -> f64 {
+    move || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
 
 /// Running mean and variance (Welford's algorithm, numerically stable).
 #[derive(Debug, Clone, Copy, Default)]

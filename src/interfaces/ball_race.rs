@@ -568,6 +568,7 @@ fn traction_sums_of_threes(strips: &[[Node; 3]], f: &SlipField, law: &TractionLa
 mod tests {
     use super::*;
     use crate::scenario::TractionCurve;
+    use crate::statistics::uniform_values;
     use nalgebra::Matrix3;
 
     const D: f64 = 7.8125e-3;
@@ -661,17 +662,6 @@ mod tests {
                 c.force_on_ball.x.abs() < 1e-9 * c.load && c.force_on_ball.z.abs() < 1e-9 * c.load,
                 "net traction of pure spin is zero by symmetry"
             );
-        }
-    }
-
-    /// Values in [0, 1) from a linear congruential generator (Knuth's MMIX constants), the
-    /// top 53 bits of its state: a fixed, reproducible fill.
-    fn uniform_values(mut seed: u64) -> impl FnMut() -> f64 {
-        move || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64
         }
     }
 

@@ -71,13 +71,38 @@ pub fn contact(
 }
 
 /// As [`contact`], handing every touching face to `on_face(face, pressure (Pa), sliding speed
-/// (m/s))` (for wear maps).
+/// (m/s))` (for wear maps). Compiled wide where the processor allows
+/// ([`crate::wide_vectors`]).
 pub fn contact_by_face(
     cage: &Pose,
     race: &Pose,
     faces: &GuideFaces,
     land: &Land,
     settings: &LandSettings,
+    on_face: impl FnMut(usize, f64, f64),
+) -> LandOutput {
+    TOUCHING.with_borrow_mut(|touching| {
+        crate::wide_vectors::wide_vectors!(contact_kernel(
+            cage: &Pose,
+            race: &Pose,
+            faces: &GuideFaces,
+            land: &Land,
+            settings: &LandSettings,
+            touching: &mut Vec<Touching>,
+            on_face: impl FnMut(usize, f64, f64),
+        ) -> LandOutput)
+    })
+}
+
+/// [`contact_by_face`]'s computation, `touching` its scratch.
+#[inline(always)]
+fn contact_kernel(
+    cage: &Pose,
+    race: &Pose,
+    faces: &GuideFaces,
+    land: &Land,
+    settings: &LandSettings,
+    touching: &mut Vec<Touching>,
     mut on_face: impl FnMut(usize, f64, f64),
 ) -> LandOutput {
     // Broad phase: how far off the race axis the cage's guiding surface can reach, at its two
@@ -122,101 +147,98 @@ pub fn contact_by_face(
     // Cage frame to race frame: p_race = to_race_from_cage c + offset.
     let to_race_from_cage = to_race * cage.rotation;
     let offset = to_race * (cage.centre - race.centre);
-    TOUCHING.with_borrow_mut(|touching| {
-        // The touching faces first: their area sets the damping.
-        touching.clear();
-        let mut area = 0.0;
-        let mut max_penetration: f64 = 0.0;
-        for run in candidates {
-            for &i in run {
-                let i = i as usize;
-                let p = to_race_from_cage * faces.centroids[i] + offset;
-                if !land
-                    .stretches
-                    .iter()
-                    .any(|[x0, x1]| p.x >= *x0 && p.x <= *x1)
-                {
-                    continue;
-                }
-                let rho = (p.y * p.y + p.z * p.z).sqrt();
-                let penetration = if land.inner {
-                    land.radius - rho
-                } else {
-                    rho - land.radius
-                };
-                if penetration > 0.0 {
-                    area += faces.areas[i];
-                    max_penetration = max_penetration.max(penetration);
-                    touching.push(Touching {
-                        face: i,
-                        penetration,
-                        point: p,
-                        rho,
-                    });
-                }
+    // The touching faces first: their area sets the damping.
+    touching.clear();
+    let mut area = 0.0;
+    let mut max_penetration: f64 = 0.0;
+    for run in candidates {
+        for &i in run {
+            let i = i as usize;
+            let p = to_race_from_cage * faces.centroids[i] + offset;
+            if !land
+                .stretches
+                .iter()
+                .any(|[x0, x1]| p.x >= *x0 && p.x <= *x1)
+            {
+                continue;
+            }
+            let rho = (p.y * p.y + p.z * p.z).sqrt();
+            let penetration = if land.inner {
+                land.radius - rho
+            } else {
+                rho - land.radius
+            };
+            if penetration > 0.0 {
+                area += faces.areas[i];
+                max_penetration = max_penetration.max(penetration);
+                touching.push(Touching {
+                    face: i,
+                    penetration,
+                    point: p,
+                    rho,
+                });
             }
         }
-        if area <= 0.0 {
-            return LandOutput::default();
-        }
-        let damping_per_area = winkler::damping_per_area(
+    }
+    if area <= 0.0 {
+        return LandOutput::default();
+    }
+    let damping_per_area = winkler::damping_per_area(
+        settings.foundation_modulus,
+        area,
+        settings.damping_ratio,
+        settings.cage_mass,
+    );
+    // Forces in the race frame (one rotation per vector for the whole contact, none per
+    // face), turned into the bearing frame at the end.
+    // The sliding velocity is affine in the point: `v(p) = v0 + w x p`, with the cage's and
+    // the race's motion folded into `v0` and `w` once for the whole contact.
+    let cage_centre_r = offset;
+    let cage_spin_r = to_race * cage.angular_velocity;
+    let race_spin_r = to_race * race.angular_velocity;
+    let w = cage_spin_r - race_spin_r;
+    let v0 = to_race * cage.velocity - cage_spin_r.cross(&cage_centre_r) - to_race * race.velocity;
+    // Moments from `sum p x f`: about the race centre `-sum p x f`, about the cage centre
+    // `sum (p - c) x f = sum p x f - c x sum f`.
+    let (mut force, mut moment_at_race_centre) = (Vector3::zeros(), Vector3::zeros());
+    let mut out = LandOutput {
+        area,
+        max_penetration,
+        ..Default::default()
+    };
+    for t in touching.iter() {
+        let (i, p, rho) = (t.face, t.point, t.rho);
+        let face_area = faces.areas[i];
+        // Outward from the race axis through the point.
+        let radial = Vector3::new(0.0, p.y / rho, p.z / rho);
+        let normal_on_cage = if land.inner { radial } else { -radial };
+        let v_rel = v0 + w.cross(&p);
+        let normal_speed = v_rel.dot(&normal_on_cage);
+        let pressure = winkler::pressure(
             settings.foundation_modulus,
-            area,
-            settings.damping_ratio,
-            settings.cage_mass,
+            t.penetration,
+            damping_per_area,
+            normal_speed,
         );
-        // Forces in the race frame (one rotation per vector for the whole contact, none per
-        // face), turned into the bearing frame at the end.
-        // The sliding velocity is affine in the point: `v(p) = v0 + w x p`, with the cage's and
-        // the race's motion folded into `v0` and `w` once for the whole contact.
-        let cage_centre_r = offset;
-        let cage_spin_r = to_race * cage.angular_velocity;
-        let race_spin_r = to_race * race.angular_velocity;
-        let w = cage_spin_r - race_spin_r;
-        let v0 =
-            to_race * cage.velocity - cage_spin_r.cross(&cage_centre_r) - to_race * race.velocity;
-        // Moments from `sum p x f`: about the race centre `-sum p x f`, about the cage centre
-        // `sum (p - c) x f = sum p x f - c x sum f`.
-        let (mut force, mut moment_at_race_centre) = (Vector3::zeros(), Vector3::zeros());
-        let mut out = LandOutput {
-            area,
-            max_penetration,
-            ..Default::default()
-        };
-        for t in touching.iter() {
-            let (i, p, rho) = (t.face, t.point, t.rho);
-            let face_area = faces.areas[i];
-            // Outward from the race axis through the point.
-            let radial = Vector3::new(0.0, p.y / rho, p.z / rho);
-            let normal_on_cage = if land.inner { radial } else { -radial };
-            let v_rel = v0 + w.cross(&p);
-            let normal_speed = v_rel.dot(&normal_on_cage);
-            let pressure = winkler::pressure(
-                settings.foundation_modulus,
-                t.penetration,
-                damping_per_area,
-                normal_speed,
-            );
-            let normal_force = pressure * face_area;
-            let slip = v_rel - normal_speed * normal_on_cage;
-            let slip_speed = slip.norm();
-            let friction = coulomb(settings.friction_coefficient, normal_force, &slip);
-            let f = normal_force * normal_on_cage + friction;
-            out.load += normal_force;
-            force += f;
-            moment_at_race_centre += p.cross(&f);
-            out.friction_power += -friction.dot(&slip);
-            out.pressure_slip_integral += normal_force * slip_speed;
-            on_face(i, pressure, slip_speed);
-        }
-        let moment_cage = moment_at_race_centre - cage_centre_r.cross(&force);
-        let moment_race = -moment_at_race_centre;
-        out.force_on_cage = race.rotation * force;
-        out.force_on_race = -out.force_on_cage;
-        out.moment_on_cage = race.rotation * moment_cage;
-        out.moment_on_race = race.rotation * moment_race;
-        out
-    })
+        let normal_force = pressure * face_area;
+        let slip = v_rel - normal_speed * normal_on_cage;
+        let slip_speed = slip.norm();
+        let friction = coulomb(settings.friction_coefficient, normal_force, &slip);
+        let f = normal_force * normal_on_cage + friction;
+        out.load += normal_force;
+        force += f;
+        moment_at_race_centre += p.cross(&f);
+        out.friction_power += -friction.dot(&slip);
+        out.pressure_slip_integral += normal_force * slip_speed;
+        on_face(i, pressure, slip_speed);
+    }
+    let moment_cage = moment_at_race_centre - cage_centre_r.cross(&force);
+    let moment_race = -moment_at_race_centre;
+    out.force_on_cage = race.rotation * force;
+    out.force_on_race = -out.force_on_cage;
+    out.moment_on_cage = race.rotation * moment_cage;
+    out.moment_on_race = race.rotation * moment_race;
+    out
 }
 
 /// A face found touching the land: its index, penetration (m), centroid in the race frame and
@@ -261,6 +283,23 @@ mod tests {
         (vertices, triangles)
     }
 
+    /// An inner land of `radius` over the bore's whole width, a foundation of 1e12 Pa/m under
+    /// a 10 g cage, with friction coefficient `mu` and damping ratio `damping`.
+    fn inner_land(radius: f64, mu: f64, damping: f64) -> (Land, LandSettings) {
+        let land = Land {
+            radius,
+            stretches: [[-1.0, 1.0], [2.0, 3.0]],
+            inner: true,
+        };
+        let settings = LandSettings {
+            foundation_modulus: 1e12,
+            friction_coefficient: mu,
+            damping_ratio: damping,
+            cage_mass: 1e-2,
+        };
+        (land, settings)
+    }
+
     /// Eccentric cylinders: a cage bore of radius `R` offset by `e` from a land of radius
     /// `R_l = R - g` (g < e), no tilt, land over the full width `L`. The bore dips into the land
     /// where `delta(phi) = e cos(phi) - g > 0`, `|phi| < phi0 = acos(g/e)` (phi from the side
@@ -277,18 +316,8 @@ mod tests {
         // The faces' centroids sit at R cos(pi/n) (the chord midpoints' radius, less a bit for
         // the triangle centroid); take that as the bore radius of the closed form.
         let r_faces = faces.radius_range[0];
-        let land = Land {
-            radius: r_faces - gap,
-            stretches: [[-1.0, 1.0], [2.0, 3.0]],
-            inner: true,
-        };
         let k = 1e12;
-        let settings = LandSettings {
-            foundation_modulus: k,
-            friction_coefficient: 0.0,
-            damping_ratio: 0.0,
-            cage_mass: 1e-2,
-        };
+        let (land, settings) = inner_land(r_faces - gap, 0.0, 0.0);
         let still = |centre: Vector3<f64>| Pose {
             centre,
             rotation: Matrix3::identity(),
@@ -336,6 +365,51 @@ mod tests {
         assert_eq!(none.load, 0.0);
     }
 
+    /// The land contact compiled for AVX2 (where this processor has it) and for the baseline
+    /// gives the same bits (`crate::wide_vectors`): 200 random eccentric, tilted, sliding and
+    /// spinning cages on a damped, rubbing land; every output's bits and every face's pressure
+    /// and sliding speed compared.
+    #[test]
+    fn wide_and_baseline_contacts_are_the_same_bits() {
+        let (vertices, triangles) = bore(20e-3, 4e-3, 720, 4);
+        let faces = GuideFaces::new(&vertices, &triangles, 180, |_| true);
+        let (land, settings) = inner_land(faces.radius_range[0] - 50e-6, 0.2, 0.1);
+        let mut uniform = {
+            let mut values = crate::statistics::uniform_values(5);
+            move || values() - 0.5
+        };
+        let race = Pose {
+            centre: Vector3::zeros(),
+            rotation: Matrix3::identity(),
+            velocity: Vector3::zeros(),
+            angular_velocity: Vector3::new(3000.0, 0.0, 0.0),
+        };
+        let mut touching = 0;
+        for _ in 0..200 {
+            let phi = 6.3 * uniform();
+            let (tilt_y, tilt_z) = (2e-3 * uniform(), 2e-3 * uniform());
+            let cage = Pose {
+                centre: Vector3::new(1e-4 * uniform(), 80e-6 * phi.cos(), 80e-6 * phi.sin()),
+                rotation: *nalgebra::Rotation3::from_euler_angles(0.0, tilt_y, tilt_z).matrix(),
+                velocity: Vector3::new(0.01 * uniform(), 0.1 * uniform(), 0.1 * uniform()),
+                angular_velocity: Vector3::new(1500.0 + 100.0 * uniform(), uniform(), uniform()),
+            };
+            let run = || {
+                let mut seen = Vec::new();
+                let out = contact_by_face(&cage, &race, &faces, &land, &settings, |i, p, v| {
+                    seen.push((i, p, v))
+                });
+                format!("{out:?} {seen:?}")
+            };
+            let wide = run();
+            let baseline = crate::wide_vectors::baseline_only(run);
+            // Debug prints each f64 in its shortest round-trip form: equal strings, equal bits.
+            assert_eq!(wide, baseline);
+            touching += usize::from(!wide.starts_with("LandOutput { load: 0.0"));
+        }
+        assert!(touching > 100, "only {touching} of 200 cages touch");
+    }
+
     /// Coulomb friction on the land: a cage spinning on the land feels `mu` times the normal
     /// force against the sliding, and its power is `mu N v`. 1e-9.
     #[test]
@@ -343,17 +417,7 @@ mod tests {
         let (radius, width, gap, offset) = (20e-3, 4e-3, 50e-6, 80e-6);
         let (vertices, triangles) = bore(radius, width, 1440, 2);
         let faces = GuideFaces::new(&vertices, &triangles, 360, |_| true);
-        let land = Land {
-            radius: faces.radius_range[0] - gap,
-            stretches: [[-1.0, 1.0], [2.0, 3.0]],
-            inner: true,
-        };
-        let settings = LandSettings {
-            foundation_modulus: 1e12,
-            friction_coefficient: 0.1,
-            damping_ratio: 0.0,
-            cage_mass: 1e-2,
-        };
+        let (land, settings) = inner_land(faces.radius_range[0] - gap, 0.1, 0.0);
         let spin = 100.0;
         let cage = Pose {
             centre: Vector3::new(0.0, offset, 0.0),

@@ -914,15 +914,10 @@ mod arrowhead {
     use super::*;
     use nalgebra::{DMatrix, DVector};
 
-    /// Values in [-1, 1) from a linear congruential generator (Knuth's MMIX constants): a
-    /// fixed, reproducible fill.
-    fn uniform_values(mut seed: u64) -> impl FnMut() -> f64 {
-        move || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        }
+    /// Values in [-1, 1): the tests' fixed stream ([`crate::statistics::uniform_values`]).
+    fn uniform_values(seed: u64) -> impl FnMut() -> f64 {
+        let mut values = crate::statistics::uniform_values(seed);
+        move || values() * 2.0 - 1.0
     }
 
     /// Reference: dense Gaussian elimination (nalgebra's LU). `(I - s W) x = b` solved through
