@@ -275,6 +275,30 @@ impl Jacobian {
         self.scale
     }
 
+    /// [`Jacobian::refactor_stale_any_width`], compiled wide where the processor allows
+    /// ([`crate::wide_vectors`]), as are [`Jacobian::add_product`] and [`Jacobian::solve`].
+    fn refactor_stale(&mut self) -> bool {
+        let jacobian = self;
+        crate::wide_vectors::wide_vectors!(refactor_stale_kernel(jacobian: &mut Jacobian) -> bool)
+    }
+
+    /// [`Jacobian::add_product_any_width`], compiled wide where the processor allows.
+    fn add_product(&mut self, scale: f64, u: &[f64], out: &mut [f64]) {
+        let jacobian = self;
+        crate::wide_vectors::wide_vectors!(add_product_kernel(
+            jacobian: &mut Jacobian,
+            scale: f64,
+            u: &[f64],
+            out: &mut [f64],
+        ) -> ())
+    }
+
+    /// [`Jacobian::solve_any_width`], compiled wide where the processor allows.
+    fn solve(&mut self, x: &mut [f64]) {
+        let jacobian = self;
+        crate::wide_vectors::wide_vectors!(solve_kernel(jacobian: &mut Jacobian, x: &mut [f64]) -> ())
+    }
+
     fn factor_anew(&mut self, s: f64) -> bool {
         self.scale = s;
         self.stale.fill(true);
@@ -285,7 +309,8 @@ impl Jacobian {
     /// Factors the stale blocks again at `self.scale`, then the Schur complement
     /// `S = I - s R + Σ s D_j Z_j` (blocks in order) if a stale block is coupled to the
     /// border or the border was written.
-    fn refactor_stale(&mut self) -> bool {
+    #[inline(always)]
+    fn refactor_stale_any_width(&mut self) -> bool {
         let s = self.scale;
         let r = self.structure.border.len();
         for (j, comps) in self.structure.blocks.iter().enumerate() {
@@ -333,7 +358,8 @@ impl Jacobian {
     }
 
     /// `out += scale W u` on the structure's components (others untouched).
-    fn add_product(&mut self, scale: f64, u: &[f64], out: &mut [f64]) {
+    #[inline(always)]
+    fn add_product_any_width(&mut self, scale: f64, u: &[f64], out: &mut [f64]) {
         let st = &self.structure;
         let r = st.border.len();
         let u_border = &mut self.border_scratch;
@@ -365,7 +391,8 @@ impl Jacobian {
     /// `x = (I - s W)^-1 x` in place on the structure's components (others unchanged, their
     /// rows of `W` being zero), with the factors of [`Jacobian::factor`]: `y_j = A_j^-1 x_j`,
     /// `x_r = S^-1 (x_r + s Σ D_j y_j)`, `x_j = y_j - Z_j x_r`.
-    fn solve(&mut self, x: &mut [f64]) {
+    #[inline(always)]
+    fn solve_any_width(&mut self, x: &mut [f64]) {
         let st = &self.structure;
         let r = st.border.len();
         let s = self.scale;
@@ -401,6 +428,21 @@ impl Jacobian {
             });
         }
     }
+}
+
+#[inline(always)]
+fn refactor_stale_kernel(jacobian: &mut Jacobian) -> bool {
+    jacobian.refactor_stale_any_width()
+}
+
+#[inline(always)]
+fn add_product_kernel(jacobian: &mut Jacobian, scale: f64, u: &[f64], out: &mut [f64]) {
+    jacobian.add_product_any_width(scale, u, out)
+}
+
+#[inline(always)]
+fn solve_kernel(jacobian: &mut Jacobian, x: &mut [f64]) {
+    jacobian.solve_any_width(x)
 }
 
 /// One block's parts of `W`, row-major: `B_j` (`m x m`), `C_j` (`m x r`), `D_j` (`r x m`).
@@ -998,6 +1040,42 @@ mod arrowhead {
         assert!(w.factor(s * 1.01));
         assert_eq!(w.scale(), s * 1.01);
         assert_ne!(solved(&mut w), before);
+    }
+
+    /// The factors, `solve` and `add_product` compiled for AVX2 (where this processor has it)
+    /// and for the baseline give the same bits (`crate::wide_vectors`): the bearing's sizes,
+    /// twelve coupled blocks of 9, an uncoupled one (as the cage's) and a border of 6, `W`
+    /// filled at random, factored at two scales.
+    #[test]
+    fn wide_and_baseline_factors_and_solves_are_the_same_bits() {
+        let structure = JacobianStructure {
+            blocks: (0..13).map(|j| (j * 9..j * 9 + 9).collect()).collect(),
+            border: (117..123).collect(),
+        };
+        let run = || {
+            let mut next = uniform_values(2024_u64);
+            let mut w = Jacobian::new(structure.clone());
+            for j in 0..13 {
+                w.block(j).iter_mut().for_each(|v| *v = 3.0 * next());
+                if j < 12 {
+                    w.block_border(j).iter_mut().for_each(|v| *v = next());
+                    w.border_block(j).iter_mut().for_each(|v| *v = next());
+                }
+            }
+            w.border().iter_mut().for_each(|v| *v = 2.0 * next());
+            let b: Vec<f64> = (0..123).map(|_| next()).collect();
+            let mut results = Vec::new();
+            for s in [0.05, 0.3] {
+                assert!(w.factor(s));
+                let mut x = b.clone();
+                w.solve(&mut x);
+                let mut product = b.clone();
+                w.add_product(s, &x, &mut product);
+                results.extend(x.iter().chain(&product).map(|v| v.to_bits()));
+            }
+            results
+        };
+        assert_eq!(run(), crate::wide_vectors::baseline_only(run));
     }
 
     /// `solve` and `add_product` against nalgebra's dense LU and product of the same `W`,
