@@ -1,13 +1,16 @@
-//! The hot contact kernels compiled twice: for the x86-64 baseline the build targets (SSE2:
-//! two `f64` to a vector) and for AVX2 with FMA (four), the processor choosing at run time.
-//! Rust does not fuse a multiplication and an addition unless told to (`mul_add`), and keeps
-//! every floating-point operation in its written order when it vectorises, so both versions
-//! give the same bits (checked: 12 revolutions' wear maps, new and worn, identical to the
-//! last bit against the baseline); the wide one is faster where the compiler put the
-//! contacts' independent lanes side by side (the race contacts' strips, `ball_race.rs`). A
-//! whole build for that processor (`-C target-cpu=x86-64-v3`) measured the same bits and
-//! about 11 % more revolutions a second on one thread (interleaved pairs), but a binary that
-//! stops on an older processor, and needs flags outside `Cargo.toml`.
+//! The hot kernels compiled twice: for the x86-64 baseline the build targets (SSE2: two
+//! `f64` to a vector) and for AVX2 with FMA (four), the processor choosing at run time
+//! ([`available`]). Rust does not fuse a multiplication and an addition unless told to
+//! (`mul_add`), and keeps every floating-point operation in its written order when it
+//! vectorises, so both versions give the same bits (the `wide_and_baseline_*` tests of each
+//! kernel; 12 revolutions' wear maps, new, worn and resolved, identical to the baseline's).
+//! Wrapped: the race contact (`interfaces/ball_race.rs`), the land contact
+//! (`interfaces/cage_land.rs`) and `W`'s factors, solves and products
+//! (`dynamics/integrator/rosenbrock.rs`): the fast loop's instructions a step -12 %
+//! (callgrind, 12 revolutions, new pockets). Only what the compiler inlines into a kernel is
+//! compiled wide, so a kernel is `#[inline(always)]` and so are its own hot callees. A whole
+//! build for that processor (`-C target-cpu=x86-64-v3`) gives the same bits and -18 %, but a
+//! binary that stops on an older processor, and needs flags outside `Cargo.toml`.
 
 /// Whether this processor runs the wide versions (AVX2 and FMA). Cached by the standard
 /// library after the first call.
