@@ -1,16 +1,19 @@
 //! The hot kernels compiled twice: for the x86-64 baseline the build targets (SSE2: two
 //! `f64` to a vector) and for AVX2 with FMA (four), the processor choosing at run time
-//! ([`available`]). Rust does not fuse a multiplication and an addition unless told to
-//! (`mul_add`), and keeps every floating-point operation in its written order when it
-//! vectorises, so both versions give the same bits (the `wide_and_baseline_*` tests of each
-//! kernel; 12 revolutions' wear maps, new, worn and resolved, identical to the baseline's).
+//! (`available`; on other architectures the one version as built). Rust does not fuse a
+//! multiplication and an addition unless told to (`mul_add`), and keeps every floating-point
+//! operation in its written order when it vectorises, so both versions give the same bits
+//! (the `wide_and_baseline_*` tests of each kernel; 12 revolutions' wear maps, new, with every
+//! pocket and the bore worn, and resolved, identical to a build without the wide versions).
 //! Wrapped: the race contact (`interfaces/ball_race.rs`), the land contact
 //! (`interfaces/cage_land.rs`) and `W`'s factors, solves and products
 //! (`dynamics/integrator/rosenbrock.rs`): the fast loop's instructions a step -12 %
 //! (callgrind, 12 revolutions, new pockets). Only what the compiler inlines into a kernel is
-//! compiled wide, so a kernel is `#[inline(always)]` and so are its own hot callees. A whole
-//! build for that processor (`-C target-cpu=x86-64-v3`) gives the same bits and -18 %, but a
-//! binary that stops on an older processor, and needs flags outside `Cargo.toml`.
+//! compiled wide: a kernel is `#[inline(always)]`, as is the one callee that carries most of
+//! its arithmetic (the race contact's `traction_sums_of_threes`); smaller callees run wide
+//! where the compiler inlines them. A whole build for that processor (`-C
+//! target-cpu=x86-64-v3`) gives the same bits and -18 %, but a binary that stops on an older
+//! processor, and needs flags outside `Cargo.toml`.
 
 /// Whether this processor runs the wide versions (AVX2 and FMA). Cached by the standard
 /// library after the first call.
@@ -39,11 +42,11 @@ pub fn baseline_only<R>(f: impl FnOnce() -> R) -> R {
     result
 }
 
-/// `wide_vectors!(kernel(arg: Type, ..) -> Ret)`, the body of a function taking those
-/// arguments: calls `kernel` (`#[inline(always)]`, so that it is compiled into each caller)
-/// compiled for AVX2 and FMA where the processor has them, and for the baseline otherwise
-/// (module documentation). The kernel's own calls are compiled for the wide version where
-/// the compiler inlines them.
+/// `wide_vectors!(kernel(arg: Type, ..) -> Ret)`, the whole body of a function (or closure)
+/// taking those arguments: calls `kernel` (`#[inline(always)]`, so that it is compiled into
+/// each caller) compiled for AVX2 and FMA where the processor has them, and for the baseline
+/// otherwise (module documentation). It `return`s the wide version's result, so it must be
+/// the body's tail.
 macro_rules! wide_vectors {
     ($kernel:ident($($arg:ident: $ty:ty),* $(,)?) -> $ret:ty) => {{
         #[cfg(target_arch = "x86_64")]

@@ -700,7 +700,8 @@ mod tests {
             let wide = contact(&ball, &race, &groove, &settings);
             let baseline =
                 crate::wide_vectors::baseline_only(|| contact(&ball, &race, &groove, &settings));
-            // Debug prints each f64 in its shortest round-trip form: equal strings, equal bits.
+            // Debug prints each f64 in its shortest round-trip form: equal strings, equal bits
+            // (a NaN's payload aside).
             assert_eq!(format!("{wide:?}"), format!("{baseline:?}"));
             touching += usize::from(wide.is_some_and(|c| c.load > 0.0));
         }

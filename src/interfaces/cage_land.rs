@@ -399,14 +399,20 @@ mod tests {
                 let out = contact_by_face(&cage, &race, &faces, &land, &settings, |i, p, v| {
                     seen.push((i, p, v))
                 });
-                format!("{out:?} {seen:?}")
+                (out.load, format!("{out:?} {seen:?}"))
             };
-            let wide = run();
-            let baseline = crate::wide_vectors::baseline_only(run);
-            // Debug prints each f64 in its shortest round-trip form: equal strings, equal bits.
+            let (load, wide) = run();
+            let (_, baseline) = crate::wide_vectors::baseline_only(run);
+            // Debug prints each f64 in its shortest round-trip form: equal strings, equal bits
+            // (a NaN's payload aside).
             assert_eq!(wide, baseline);
-            touching += usize::from(!wide.starts_with("LandOutput { load: 0.0"));
+            touching += usize::from(load > 0.0);
         }
+        #[cfg(target_arch = "x86_64")]
+        println!(
+            "wide versions on this processor: {}",
+            crate::wide_vectors::available()
+        );
         assert!(touching > 100, "only {touching} of 200 cages touch");
     }
 

@@ -1045,7 +1045,8 @@ mod arrowhead {
     /// The factors, `solve` and `add_product` compiled for AVX2 (where this processor has it)
     /// and for the baseline give the same bits (`crate::wide_vectors`): the bearing's sizes,
     /// twelve coupled blocks of 9, an uncoupled one (as the cage's) and a border of 6, `W`
-    /// filled at random, factored at two scales.
+    /// filled at random, factored at two scales, then at a scale within `SCALE_REUSE` after
+    /// one block was written (the kept factors, that block's made again).
     #[test]
     fn wide_and_baseline_factors_and_solves_are_the_same_bits() {
         let structure = JacobianStructure {
@@ -1073,8 +1074,18 @@ mod arrowhead {
                 w.add_product(s, &x, &mut product);
                 results.extend(x.iter().chain(&product).map(|v| v.to_bits()));
             }
+            w.block(3)[10] += 0.25;
+            assert!(w.factor(0.3 * (1.0 + 0.5 * SCALE_REUSE)));
+            let mut x = b.clone();
+            w.solve(&mut x);
+            results.extend(x.iter().map(|v| v.to_bits()));
             results
         };
+        #[cfg(target_arch = "x86_64")]
+        println!(
+            "wide versions on this processor: {}",
+            crate::wide_vectors::available()
+        );
         assert_eq!(run(), crate::wide_vectors::baseline_only(run));
     }
 
