@@ -32,28 +32,35 @@ thread_local! {
     static BASELINE_ONLY: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
 }
 
-/// Runs `f` with the baseline versions on this thread, for the tests that compare them
-/// with the wide ones.
+/// `f` run as dispatched (wide where this processor allows) and then with the baseline
+/// versions on this thread, for the tests that compare the two; says once which ran.
 #[cfg(test)]
-pub fn baseline_only<R>(f: impl FnOnce() -> R) -> R {
+pub fn wide_and_baseline<R>(f: impl Fn() -> R) -> (R, R) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        static SAID: std::sync::Once = std::sync::Once::new();
+        SAID.call_once(|| println!("wide versions on this processor: {}", available()));
+    }
+    let wide = f();
     BASELINE_ONLY.set(true);
-    let result = f();
+    let baseline = f();
     BASELINE_ONLY.set(false);
-    result
+    (wide, baseline)
 }
 
-/// `wide_vectors!(kernel(arg: Type, ..) -> Ret)`, the whole body of a function (or closure)
+/// `wide_vectors!(kernel(arg: Type, ..) -> Ret)` (`kernel` a path: a function or
+/// `Type::method`), the whole body of a function (or closure)
 /// taking those arguments: calls `kernel` (`#[inline(always)]`, so that it is compiled into
 /// each caller) compiled for AVX2 and FMA where the processor has them, and for the baseline
 /// otherwise (module documentation). It `return`s the wide version's result, so it must be
 /// the body's tail.
 macro_rules! wide_vectors {
-    ($kernel:ident($($arg:ident: $ty:ty),* $(,)?) -> $ret:ty) => {{
+    ($($kernel:ident)::+($($arg:ident: $ty:ty),* $(,)?) -> $ret:ty) => {{
         #[cfg(target_arch = "x86_64")]
         {
             #[target_feature(enable = "avx2,fma")]
             fn wide($($arg: $ty),*) -> $ret {
-                $kernel($($arg),*)
+                $($kernel)::+($($arg),*)
             }
             if $crate::wide_vectors::available() {
                 // SAFETY: the processor has both features `wide` is compiled for (checked at
@@ -61,7 +68,7 @@ macro_rules! wide_vectors {
                 return unsafe { wide($($arg),*) };
             }
         }
-        $kernel($($arg),*)
+        $($kernel)::+($($arg),*)
     }};
 }
 pub(crate) use wide_vectors;

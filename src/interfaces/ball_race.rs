@@ -679,11 +679,6 @@ mod tests {
             d: 0.02,
         });
         let mut uniform = uniform_values(11);
-        #[cfg(target_arch = "x86_64")]
-        println!(
-            "wide versions on this processor: {}",
-            crate::wide_vectors::available()
-        );
         let mut touching = 0;
         for _ in 0..500 {
             let depth = 20e-6 * uniform();
@@ -697,9 +692,9 @@ mod tests {
                     1e4 * (uniform() - 0.5),
                 ),
             };
-            let wide = contact(&ball, &race, &groove, &settings);
-            let baseline =
-                crate::wide_vectors::baseline_only(|| contact(&ball, &race, &groove, &settings));
+            let (wide, baseline) = crate::wide_vectors::wide_and_baseline(|| {
+                contact(&ball, &race, &groove, &settings)
+            });
             // Debug prints each f64 in its shortest round-trip form: equal strings, equal bits
             // (a NaN's payload aside).
             assert_eq!(format!("{wide:?}"), format!("{baseline:?}"));

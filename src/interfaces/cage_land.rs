@@ -401,18 +401,12 @@ mod tests {
                 });
                 (out.load, format!("{out:?} {seen:?}"))
             };
-            let (load, wide) = run();
-            let (_, baseline) = crate::wide_vectors::baseline_only(run);
+            let ((load, wide), (_, baseline)) = crate::wide_vectors::wide_and_baseline(run);
             // Debug prints each f64 in its shortest round-trip form: equal strings, equal bits
             // (a NaN's payload aside).
             assert_eq!(wide, baseline);
             touching += usize::from(load > 0.0);
         }
-        #[cfg(target_arch = "x86_64")]
-        println!(
-            "wide versions on this processor: {}",
-            crate::wide_vectors::available()
-        );
         assert!(touching > 100, "only {touching} of 200 cages touch");
     }
 

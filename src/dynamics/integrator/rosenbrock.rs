@@ -279,13 +279,15 @@ impl Jacobian {
     /// ([`crate::wide_vectors`]), as are [`Jacobian::add_product`] and [`Jacobian::solve`].
     fn refactor_stale(&mut self) -> bool {
         let jacobian = self;
-        crate::wide_vectors::wide_vectors!(refactor_stale_kernel(jacobian: &mut Jacobian) -> bool)
+        crate::wide_vectors::wide_vectors!(Jacobian::refactor_stale_any_width(
+            jacobian: &mut Jacobian,
+        ) -> bool)
     }
 
     /// [`Jacobian::add_product_any_width`], compiled wide where the processor allows.
     fn add_product(&mut self, scale: f64, u: &[f64], out: &mut [f64]) {
         let jacobian = self;
-        crate::wide_vectors::wide_vectors!(add_product_kernel(
+        crate::wide_vectors::wide_vectors!(Jacobian::add_product_any_width(
             jacobian: &mut Jacobian,
             scale: f64,
             u: &[f64],
@@ -296,7 +298,10 @@ impl Jacobian {
     /// [`Jacobian::solve_any_width`], compiled wide where the processor allows.
     fn solve(&mut self, x: &mut [f64]) {
         let jacobian = self;
-        crate::wide_vectors::wide_vectors!(solve_kernel(jacobian: &mut Jacobian, x: &mut [f64]) -> ())
+        crate::wide_vectors::wide_vectors!(Jacobian::solve_any_width(
+            jacobian: &mut Jacobian,
+            x: &mut [f64],
+        ) -> ())
     }
 
     fn factor_anew(&mut self, s: f64) -> bool {
@@ -428,21 +433,6 @@ impl Jacobian {
             });
         }
     }
-}
-
-#[inline(always)]
-fn refactor_stale_kernel(jacobian: &mut Jacobian) -> bool {
-    jacobian.refactor_stale_any_width()
-}
-
-#[inline(always)]
-fn add_product_kernel(jacobian: &mut Jacobian, scale: f64, u: &[f64], out: &mut [f64]) {
-    jacobian.add_product_any_width(scale, u, out)
-}
-
-#[inline(always)]
-fn solve_kernel(jacobian: &mut Jacobian, x: &mut [f64]) {
-    jacobian.solve_any_width(x)
 }
 
 /// One block's parts of `W`, row-major: `B_j` (`m x m`), `C_j` (`m x r`), `D_j` (`r x m`).
@@ -1081,12 +1071,8 @@ mod arrowhead {
             results.extend(x.iter().map(|v| v.to_bits()));
             results
         };
-        #[cfg(target_arch = "x86_64")]
-        println!(
-            "wide versions on this processor: {}",
-            crate::wide_vectors::available()
-        );
-        assert_eq!(run(), crate::wide_vectors::baseline_only(run));
+        let (wide, baseline) = crate::wide_vectors::wide_and_baseline(run);
+        assert_eq!(wide, baseline);
     }
 
     /// `solve` and `add_product` against nalgebra's dense LU and product of the same `W`,
