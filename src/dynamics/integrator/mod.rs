@@ -76,6 +76,18 @@
 //! step (landing or half) is accepted, the proposal for the next step is kept (`max(h_new,
 //! h)`), so frequent output times do not ratchet the step size down.
 //!
+//! For ROS34PW2 such a step also leaves the PI term's `err_old` as it was: the term reads
+//! the change of the error from one step of the controller's choosing to the next, and a
+//! step cut short by the output grid has a smaller error for its shorter length alone. Taken
+//! as history, it made a steady cycle on the fast path's 26 us sample intervals wherever the
+//! error at the longest step was a few hundredths: a step just under the cap, then two
+//! halves of the rest (three steps an interval where two at the cap are within tolerance),
+//! the error rising from the halves to the long step each time, so the PI term held the
+//! proposal under the cap (errors 0.02, 0.02, 0.06: factor `0.9 · 0.06^(-0.23) · 0.02^0.13`
+//! = 1.02). Measured, 24 revolutions at the reference: every pocket worn 2274 steps before,
+//! 1855 after (-18 %); new pockets 1818 and 1769 (test
+//! `sample_grid_keeps_two_steps_an_interval_at_the_cap`).
+//!
 //! # Limitation: contact onsets
 //!
 //! At the onset or release of a Hertz contact the force `~ δ^1.5` has a singular second
@@ -372,6 +384,15 @@ impl Method {
         self.tableau().is_some_and(|t| t.fsal)
     }
 
+    /// Whether the PI controller's memory (`err_old`) passes over an accepted step that was
+    /// shortened to land on `t_end` (module documentation, "Landing on `t_end`"): ROS34PW2's
+    /// does. The explicit pairs keep `dopri5.f`'s rule (every accepted step), so that the
+    /// resolved path, the reference the fast path's accuracy guard is measured against, takes
+    /// the steps it always took.
+    fn pi_memory_skips_shortened_steps(self) -> bool {
+        self == Method::Ros34pw2
+    }
+
     /// The controller's exponents `(alpha, beta)` for an error estimate `O(h^q)`: `dopri5.f`'s
     /// for the 5(4) pairs (`q = 5`); for ROS34PW2 (`q = 3`) the PI values `alpha = 0.7 / q`,
     /// `beta = 0.4 / q` (HNW II, §IV.2, "PI controller", after Gustafsson).
@@ -581,12 +602,15 @@ impl Integrator {
                     }
                     let factor = (SAFETY * err.powf(-alpha) * self.err_old.powf(beta))
                         .clamp(MIN_FACTOR, MAX_FACTOR);
-                    self.err_old = err.max(ERR_OLD_FLOOR);
+                    let shortened = (landing || split) && h_try < h;
+                    if !(shortened && self.settings.method.pi_memory_skips_shortened_steps()) {
+                        self.err_old = err.max(ERR_OLD_FLOOR);
+                    }
                     let mut h_next = h_try * factor;
                     if rejected {
                         h_next = h_next.min(h_try);
                     }
-                    if (landing || split) && h_try < h {
+                    if shortened {
                         h_next = h_next.max(h);
                     }
                     self.h = h_next.min(max_step).max(min_step);
@@ -1735,6 +1759,44 @@ mod tests {
             assert!(
                 (b as f64) < 1.5 * a as f64 + 100.0,
                 "{method:?}: {b} vs {a}"
+            );
+        }
+    }
+
+    /// ROS34PW2 on output intervals `L` with `max_step = 0.505 L`, where the error at the cap
+    /// is a few hundredths to a few tenths of the tolerance: once the steps have grown, each
+    /// interval is two halves (`L/2` each, within the cap). Tolerance: at most 2.05 steps an
+    /// interval over the last 150 of 200 (a rejection or two allowed). The test fails if the
+    /// PI memory takes the halves' errors (`pi_memory_skips_shortened_steps` false): at these
+    /// tolerances the steps then cycle at three an interval (measured 3.0 at 5e-5).
+    #[test]
+    fn sample_grid_keeps_two_steps_an_interval_at_the_cap() {
+        let l = 0.1;
+        for tol in [1e-4, 5e-5, 2e-5, 1e-5] {
+            let mut s = settings(Method::Ros34pw2, tol, &[tol, tol]);
+            s.max_step = 0.505 * l;
+            let mut integ = Integrator::new(s, 2);
+            let (mut t, mut y) = (0.0, [1.0, 0.0]);
+            let mut before = 0;
+            for k in 1..=200 {
+                run(
+                    &mut integ,
+                    &mut Oscillator,
+                    &mut t,
+                    &mut y,
+                    l * k as f64,
+                    1000,
+                )
+                .unwrap();
+                if k == 50 {
+                    before = integ.stats().steps;
+                }
+            }
+            let per_interval = (integ.stats().steps - before) as f64 / 150.0;
+            println!("tol {tol:e}: {per_interval:.3} steps an interval");
+            assert!(
+                per_interval <= 2.05,
+                "tol {tol:e}: {per_interval} steps an interval"
             );
         }
     }
