@@ -933,9 +933,22 @@ pub(super) fn assemble(
 /// The cage's block `B` (9 x 9, over its centre, velocity and angular velocity, the chunk's
 /// [`BALL_STIFF_COMPONENTS`]): the rates of those components under the land contact alone,
 /// by forward differences ([`cage_rates`]; the exact `d(centre)/dt = velocity` rows come out
-/// of the differences). Its orientation, in no block, is held.
+/// of the differences), over the faces touching at the cage's pose with their damping
+/// ([`cage_land::contact_held`]): a face starting to touch within a difference step would
+/// put the jump of its damping pressure into `B` as a stiffness a hundred times the
+/// contact's, under which the W-method holds the cage's speed while the land's force grows
+/// (measured: to 144 N over the 12 steps `W` is kept, the cage's momentum changing by a
+/// seventh of the land's impulse, the step's error estimate blind to it). Its orientation,
+/// in no block, is held.
 pub(super) fn cage_land_jacobian(p: &Params, cage: &Cage, motions: &Motions, block: &mut [f64]) {
     let m = BALL_STIFF_COMPONENTS.len();
+    let held = cage_land::held_contact(
+        &motions.cage,
+        &motions.guide_race,
+        &p.guide_faces,
+        &p.land,
+        &p.land_settings,
+    );
     let rates = |g: &[f64; 9]| {
         let pose = Pose {
             centre: Vector3::new(g[0], g[1], g[2]),
@@ -943,7 +956,14 @@ pub(super) fn cage_land_jacobian(p: &Params, cage: &Cage, motions: &Motions, blo
             angular_velocity: Vector3::new(g[6], g[7], g[8]),
             rotation: motions.cage.rotation,
         };
-        let land = land_contact(p, &pose, &motions.guide_race, |_, _, _| {});
+        let land = cage_land::contact_held(
+            &pose,
+            &motions.guide_race,
+            &p.guide_faces,
+            &p.land,
+            &p.land_settings,
+            &held,
+        );
         let (acceleration, angular) =
             cage_rates(p, &pose, &land.force_on_cage, &land.moment_on_cage);
         [

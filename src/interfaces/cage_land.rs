@@ -103,7 +103,7 @@ fn contact_kernel(
     land: &Land,
     settings: &LandSettings,
     touching: &mut Vec<Touching>,
-    mut on_face: impl FnMut(usize, f64, f64),
+    on_face: impl FnMut(usize, f64, f64),
 ) -> LandOutput {
     // Broad phase: how far off the race axis the cage's guiding surface can reach, at its two
     // ends, in the race frame.
@@ -163,11 +163,7 @@ fn contact_kernel(
                 continue;
             }
             let rho = (p.y * p.y + p.z * p.z).sqrt();
-            let penetration = if land.inner {
-                land.radius - rho
-            } else {
-                rho - land.radius
-            };
+            let penetration = penetration(land, rho);
             if penetration > 0.0 {
                 area += faces.areas[i];
                 max_penetration = max_penetration.max(penetration);
@@ -189,6 +185,38 @@ fn contact_kernel(
         settings.damping_ratio,
         settings.cage_mass,
     );
+    let mut out = forces(
+        cage,
+        race,
+        faces,
+        land,
+        settings,
+        touching,
+        damping_per_area,
+        on_face,
+    );
+    out.area = area;
+    out.max_penetration = max_penetration;
+    out
+}
+
+/// The contact's forces and moments, friction power and Archard integral over the faces
+/// `touching` with the damping pressure `damping_per_area` (Pa s/m), handing each to
+/// `on_face` ([`contact_by_face`]); its area and deepest penetration are the caller's.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn forces(
+    cage: &Pose,
+    race: &Pose,
+    faces: &GuideFaces,
+    land: &Land,
+    settings: &LandSettings,
+    touching: &[Touching],
+    damping_per_area: f64,
+    mut on_face: impl FnMut(usize, f64, f64),
+) -> LandOutput {
+    let to_race = race.rotation.transpose();
+    let offset = to_race * (cage.centre - race.centre);
     // Forces in the race frame (one rotation per vector for the whole contact, none per
     // face), turned into the bearing frame at the end.
     // The sliding velocity is affine in the point: `v(p) = v0 + w x p`, with the cage's and
@@ -201,11 +229,7 @@ fn contact_kernel(
     // Moments from `sum p x f`: about the race centre `-sum p x f`, about the cage centre
     // `sum (p - c) x f = sum p x f - c x sum f`.
     let (mut force, mut moment_at_race_centre) = (Vector3::zeros(), Vector3::zeros());
-    let mut out = LandOutput {
-        area,
-        max_penetration,
-        ..Default::default()
-    };
+    let mut out = LandOutput::default();
     for t in touching.iter() {
         let (i, p, rho) = (t.face, t.point, t.rho);
         let face_area = faces.areas[i];
@@ -239,6 +263,96 @@ fn contact_kernel(
     out.moment_on_cage = race.rotation * moment_cage;
     out.moment_on_race = race.rotation * moment_race;
     out
+}
+
+/// The faces touching the land at one pose of the cage, and the damping pressure their area
+/// gives ([`held_contact`]): the contact as it stands, for its derivatives.
+#[derive(Debug, Clone, Default)]
+pub struct HeldContact {
+    faces: Vec<usize>,
+    damping_per_area: f64,
+}
+
+/// The faces touching the land with the cage at `cage` ([`contact_by_face`]'s), and their
+/// damping pressure.
+pub fn held_contact(
+    cage: &Pose,
+    race: &Pose,
+    faces: &GuideFaces,
+    land: &Land,
+    settings: &LandSettings,
+) -> HeldContact {
+    TOUCHING.with_borrow_mut(|touching| {
+        let out = contact_kernel(cage, race, faces, land, settings, touching, |_, _, _| {});
+        // (The kernel leaves `touching` as it was when its broad phase finds no contact.)
+        if out.area <= 0.0 {
+            return HeldContact::default();
+        }
+        HeldContact {
+            faces: touching.iter().map(|t| t.face).collect(),
+            damping_per_area: winkler::damping_per_area(
+                settings.foundation_modulus,
+                out.area,
+                settings.damping_ratio,
+                settings.cage_mass,
+            ),
+        }
+    })
+}
+
+/// The contact over the faces of `held` alone, with its damping pressure, the cage at `cage`
+/// (each face's pressure `max(k delta - c_A v_n, 0)` at its penetration there, which may be
+/// negative): the contact law within the set of touching faces it had, continuous in the
+/// cage's pose and speed. [`contact_by_face`]'s is not: a face that starts touching adds its
+/// damping pressure `c_A |v_n|` at once and changes every other face's `c_A` (through the
+/// area), so a derivative by differences across that onset reads a stiffness of the jump
+/// over the difference step (measured, 0.1 nm: 2e11 1/s^2 on a cage at 2.9 N against 4e9 at
+/// 144 N). The same as [`contact_by_face`]'s at the pose `held` was found at (the same faces,
+/// forces and moments), but for the area and deepest penetration, which it leaves at zero.
+pub fn contact_held(
+    cage: &Pose,
+    race: &Pose,
+    faces: &GuideFaces,
+    land: &Land,
+    settings: &LandSettings,
+    held: &HeldContact,
+) -> LandOutput {
+    TOUCHING.with_borrow_mut(|touching| {
+        touching.clear();
+        let to_race = race.rotation.transpose();
+        let to_race_from_cage = to_race * cage.rotation;
+        let offset = to_race * (cage.centre - race.centre);
+        for &face in &held.faces {
+            let point = to_race_from_cage * faces.centroids[face] + offset;
+            let rho = (point.y * point.y + point.z * point.z).sqrt();
+            touching.push(Touching {
+                face,
+                penetration: penetration(land, rho),
+                point,
+                rho,
+            });
+        }
+        forces(
+            cage,
+            race,
+            faces,
+            land,
+            settings,
+            touching,
+            held.damping_per_area,
+            |_, _, _| {},
+        )
+    })
+}
+
+/// The penetration into the land of a cage point `rho` from the race axis, m (positive:
+/// touching).
+fn penetration(land: &Land, rho: f64) -> f64 {
+    if land.inner {
+        land.radius - rho
+    } else {
+        rho - land.radius
+    }
 }
 
 /// A face found touching the land: its index, penetration (m), centroid in the race frame and
@@ -408,6 +522,101 @@ mod tests {
             touching += usize::from(load > 0.0);
         }
         assert!(touching > 100, "only {touching} of 200 cages touch");
+    }
+
+    /// The held contact ([`contact_held`]) is the contact's at the pose it was found (the same
+    /// bits of force, moment, load and power), and smooth where the contact jumps: the
+    /// eccentric cylinders of [`eccentric_cylinders_match_the_closed_form`], the cage
+    /// approaching a damped land (zeta 0.2) at 0.05 m/s (a cage's speed at its land impacts).
+    /// - At 80 um, its derivative by 0.1 nm is the law's: `dF/de = k L R (phi0 + sin phi0 cos
+    ///   phi0)` (that test's `F` differentiated in `e`; the integrand vanishes at `phi0`),
+    ///   within 2 % (the faceting's 1 %, the damping's turn with the faces' normals).
+    /// - At the contact's onset (found by bisection on the touching area), the contact steps
+    ///   from nothing to the damping force of the faces that touch, `2 zeta sqrt(k A m) v`
+    ///   (`winkler`: critical damping of the area `A` they add), within 1 % (their `k delta`,
+    ///   below 1e-3 of it 0.05 nm past the onset): over a 0.1 nm difference step, a stiffness of
+    ///   about 1e9 N/m where the held contact of the faces touching before (none) reads 0.
+    #[test]
+    fn the_held_contact_is_the_contact_and_smooth_across_an_onset() {
+        let (radius, width, gap) = (20e-3, 4e-3, 50e-6);
+        let (vertices, triangles) = bore(radius, width, 2880, 4);
+        let faces = GuideFaces::new(&vertices, &triangles, 720, |_| true);
+        let r_faces = faces.radius_range[0];
+        let (k, zeta, speed) = (1e12, 0.2, 0.05);
+        let (land, settings) = inner_land(r_faces - gap, 0.0, zeta);
+        let direction = Vector3::new(0.0, 0.6, 0.8);
+        let cage_at = |offset: f64| Pose {
+            centre: offset * direction,
+            rotation: Matrix3::identity(),
+            velocity: speed * direction,
+            angular_velocity: Vector3::zeros(),
+        };
+        let race = Pose {
+            centre: Vector3::zeros(),
+            rotation: Matrix3::identity(),
+            velocity: Vector3::zeros(),
+            angular_velocity: Vector3::zeros(),
+        };
+        let at = |offset: f64| contact(&cage_at(offset), &race, &faces, &land, &settings);
+        let held_at = |found: f64, offset: f64| {
+            let held = held_contact(&cage_at(found), &race, &faces, &land, &settings);
+            contact_held(&cage_at(offset), &race, &faces, &land, &settings, &held)
+        };
+        let along = |o: &LandOutput| -o.force_on_cage.dot(&direction);
+        let step = 1e-10;
+
+        let offset = 80e-6;
+        let (found, same) = (at(offset), held_at(offset, offset));
+        let bits = |o: &LandOutput| {
+            format!(
+                "{:?} {:?} {:?} {:?} {} {} {}",
+                o.force_on_cage,
+                o.moment_on_cage,
+                o.force_on_race,
+                o.moment_on_race,
+                o.load,
+                o.friction_power,
+                o.pressure_slip_integral
+            )
+        };
+        assert!(found.load > 0.0);
+        assert_eq!(bits(&found), bits(&same));
+        let phi0 = (gap / offset).acos();
+        let expected = k * width * r_faces * (phi0 + phi0.sin() * phi0.cos());
+        let slope = (along(&held_at(offset, offset + step)) - along(&same)) / step;
+        println!("dF/de at 80 um: held {slope:.4e}, closed form {expected:.4e} N/m");
+        assert!(
+            (slope - expected).abs() < 0.02 * expected,
+            "held {slope:e} vs {expected:e}"
+        );
+
+        // The onset: no face touches at `lo`, some at `hi`.
+        let (mut lo, mut hi) = (0.0, offset);
+        while hi - lo > 1e-14 {
+            let mid = 0.5 * (lo + hi);
+            if at(mid).area > 0.0 {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        let (before, after) = (lo - 0.5 * step, lo + 0.5 * step);
+        assert_eq!(at(before).load, 0.0);
+        let entered = at(after);
+        let jump = 2.0 * zeta * (k * entered.area * settings.cage_mass).sqrt() * speed;
+        println!(
+            "onset: {:.4e} N over {:.3e} m^2 (damping {jump:.4e} N), held {} N",
+            along(&entered),
+            entered.area,
+            along(&held_at(before, after))
+        );
+        assert!(
+            (along(&entered) - jump).abs() < 0.01 * jump,
+            "{} vs {jump}",
+            along(&entered)
+        );
+        assert!(jump / step > 1e8, "a jump of {jump} N");
+        assert_eq!(held_at(before, after).load, 0.0);
     }
 
     /// Coulomb friction on the land: a cage spinning on the land feels `mu` times the normal
