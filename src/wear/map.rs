@@ -60,6 +60,11 @@ pub struct WearMapSink {
     last_spots: Vec<[Spot; 2]>,
     last_spot_count: Vec<u8>,
     last_land_faces: Vec<(u32, f64, f64)>,
+    /// Worn volume of the steps that ended before the pocket's first contact spot (or the
+    /// land's first touching face) was seen, m^3: laid with the next step that has one
+    /// ([`WearMapSink::spread_pocket`]).
+    unplaced_pockets: Vec<f64>,
+    unplaced_land: f64,
     /// Scratch: the faces a spot's ellipse covers, with their weights.
     covered: Vec<(u32, f64)>,
     map: WearMap,
@@ -106,6 +111,8 @@ impl WearMapSink {
             last_spots: vec![[Spot::default(); 2]; pockets],
             last_spot_count: vec![0; pockets],
             last_land_faces: Vec::new(),
+            unplaced_pockets: vec![0.0; pockets],
+            unplaced_land: 0.0,
             covered: Vec::new(),
             map: WearMap {
                 time: 0.0,
@@ -130,11 +137,23 @@ impl WearMapSink {
     /// summed to more (0.2 % of a lightly worn pocket over 10 fast-path revolutions). A face
     /// reached only by such steps can end slightly negative (removal then moves its vertices
     /// out by that much; the depth criteria read the largest depth).
+    ///
+    /// A step's volume is laid at the spots of the last step that ended in contact. Before the
+    /// pocket's first such step there are none: a ball that touched and left its wall between
+    /// two step ends (a graze shorter than a step) wore it where no step end saw. That volume
+    /// is held and laid with the first step that has spots, so that the map keeps every
+    /// volume the rates count (measured: 0.19 % of a pocket's volume over 10 revolutions,
+    /// dropped before).
     fn spread_pocket(&mut self, j: usize, volume: f64) {
         let spots = self.last_spots[j];
         let spots = &spots[..self.last_spot_count[j] as usize];
         let total_load: f64 = spots.iter().map(|s| s.load).sum();
-        if spots.is_empty() || total_load <= 0.0 || volume == 0.0 {
+        if spots.is_empty() || total_load <= 0.0 {
+            self.unplaced_pockets[j] += volume;
+            return;
+        }
+        let volume = volume + std::mem::take(&mut self.unplaced_pockets[j]);
+        if volume == 0.0 {
             return;
         }
         for spot in spots {
@@ -197,8 +216,14 @@ impl WearMapSink {
             .iter()
             .map(|&(i, p, v)| p * v * self.land_areas[i as usize])
             .sum();
-        // A negative step's volume too, as for the pockets.
-        if total <= 0.0 || volume == 0.0 {
+        // A negative step's volume too, and one before the first touching face, as for the
+        // pockets.
+        if total <= 0.0 {
+            self.unplaced_land += volume;
+            return;
+        }
+        let volume = volume + std::mem::take(&mut self.unplaced_land);
+        if volume == 0.0 {
             return;
         }
         for &(i, p, v) in &self.last_land_faces {
