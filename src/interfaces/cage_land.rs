@@ -355,8 +355,9 @@ fn penetration(land: &Land, rho: f64) -> f64 {
     }
 }
 
-/// A face found touching the land: its index, penetration (m), centroid in the race frame and
-/// distance from the race axis (m), kept from the search for the forces.
+/// A face of the contact: its index, penetration (m; not positive for a face of a
+/// [`HeldContact`] the cage has left), centroid in the race frame and distance from the race
+/// axis (m), kept from the search for the forces.
 struct Touching {
     face: usize,
     penetration: f64,
@@ -535,7 +536,12 @@ mod tests {
     ///   from nothing to the damping force of the faces that touch, `2 zeta sqrt(k A m) v`
     ///   (`winkler`: critical damping of the area `A` they add), within 1 % (their `k delta`,
     ///   below 1e-3 of it 0.05 nm past the onset): over a 0.1 nm difference step, a stiffness of
-    ///   about 1e9 N/m where the held contact of the faces touching before (none) reads 0.
+    ///   about 1e10 N/m where the held contact of the faces touching before (none) reads 0.
+    /// - At the next face's onset above 80 um, the held contact's derivative (over the faces
+    ///   touching before it) is the closed form's, within 2 %. (The contact's own difference
+    ///   there reads only 0.3 % more: on a wide contact the damping the entering faces add and
+    ///   the fall of every other face's `c_A` with the larger area nearly cancel. The jump
+    ///   matters at a light contact, as at the onset above.)
     #[test]
     fn the_held_contact_is_the_contact_and_smooth_across_an_onset() {
         let (radius, width, gap) = (20e-3, 4e-3, 50e-6);
@@ -617,6 +623,32 @@ mod tests {
         );
         assert!(jump / step > 1e8, "a jump of {jump} N");
         assert_eq!(held_at(before, after).load, 0.0);
+
+        // The next face's onset above 80 um, the contact already touching.
+        let (mut lo, mut hi) = (offset, offset + 1e-6);
+        let area = at(lo).area;
+        assert!(at(hi).area > area, "no onset within 1 um");
+        while hi - lo > 1e-14 {
+            let mid = 0.5 * (lo + hi);
+            if at(mid).area > area {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        let (before, after) = (lo - 0.5 * step, lo + 0.5 * step);
+        let phi0 = (gap / lo).acos();
+        let expected = k * width * r_faces * (phi0 + phi0.sin() * phi0.cos());
+        let held_slope = (along(&held_at(before, after)) - along(&at(before))) / step;
+        let contact_slope = (along(&at(after)) - along(&at(before))) / step;
+        println!(
+            "dF/de across an onset at {lo:.6e} m: held {held_slope:.4e}, contact \
+             {contact_slope:.4e}, closed form {expected:.4e} N/m"
+        );
+        assert!(
+            (held_slope - expected).abs() < 0.02 * expected,
+            "held {held_slope:e} vs {expected:e}"
+        );
     }
 
     /// Coulomb friction on the land: a cage spinning on the land feels `mu` times the normal

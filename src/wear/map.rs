@@ -13,7 +13,8 @@
 //!   speed times area (the local Archard severity).
 //! So the map's integral, `sum depth_i A_i`, equals the worn volume of its interface exactly, for
 //! any wear law. A step whose volume arrives when the contact has just ended is laid where the
-//! last contact of that interface was.
+//! last contact of that interface was; one before the interface's first contact a step end
+//! saw, with that first contact's step (a volume no later step places stays off the map).
 
 use crate::dynamics::observe::{Sink, StepEvent};
 use crate::dynamics::state::Wear;
@@ -141,9 +142,9 @@ impl WearMapSink {
     /// A step's volume is laid at the spots of the last step that ended in contact. Before the
     /// pocket's first such step there are none: a ball that touched and left its wall between
     /// two step ends (a graze shorter than a step) wore it where no step end saw. That volume
-    /// is held and laid with the first step that has spots, so that the map keeps every
-    /// volume the rates count (measured: 0.19 % of a pocket's volume over 10 revolutions,
-    /// dropped before).
+    /// is held and laid with the first step that has spots (measured: 0.19 % of a pocket's
+    /// volume over 10 revolutions, dropped before). Only a volume no later step of the run
+    /// places (a pocket grazed between step ends alone) stays off the map.
     fn spread_pocket(&mut self, j: usize, volume: f64) {
         let spots = self.last_spots[j];
         let spots = &spots[..self.last_spot_count[j] as usize];

@@ -50,12 +50,13 @@
 //! # Step-size control
 //!
 //! The PI controller of Hairer's `DOPRI5` code (HNW I, §II.4, "Automatic step size control",
-//! and the Fortran `dopri5.f`, `beta = 0.04`), used for both methods (both estimates are
-//! `O(h^5)`):
+//! and the Fortran `dopri5.f`, `beta = 0.04`), for the explicit pairs (both estimates are
+//! `O(h^5)`; ROS34PW2's exponents for its `O(h^3)` estimate, [`Method::Ros34pw2`]):
 //!
 //! - after an **accepted** step: `h_new = h · min(5, max(0.2, 0.9 · err^(-α) · err_old^β))`
 //!   with `α = 1/5 - 0.75 β = 0.17`, `β = 0.04`, and `err_old` the norm of the previous
-//!   accepted step floored at `1e-4` (initially `1e-4`). With `β = 0` this is the classical
+//!   accepted step (ROS34PW2: the previous one not shortened to land on `t_end`, below)
+//!   floored at `1e-4` (initially `1e-4`). With `β = 0` this is the classical
 //!   `0.9 · err^(-1/5)` controller. If a trial of the same call was rejected, `h_new ≤ h`.
 //! - after a **rejected** step: `h_new = h · max(0.2, 0.9 · err^(-α))` (always `< h`).
 //! - after a trial with a **non-finite** stage derivative or new state, or a stage the system
@@ -80,11 +81,12 @@
 //! the change of the error from one step of the controller's choosing to the next, and a
 //! step cut short by the output grid has a smaller error for its shorter length alone. Taken
 //! as history, it made a steady cycle on the fast path's 26 us sample intervals wherever the
-//! error at the longest step was a few hundredths: a step just under the cap, then two
-//! halves of the rest (three steps an interval where two at the cap are within tolerance),
-//! the error rising from the halves to the long step each time, so the PI term held the
-//! proposal under the cap (errors 0.02, 0.02, 0.06: factor `0.9 · 0.06^(-0.23) · 0.02^0.13`
-//! = 1.02). Measured, 24 revolutions at the reference: every pocket worn 2274 steps before,
+//! error at the longest step was a few hundredths: a step just under half the interval, then
+//! two halves of the rest (three steps an interval where two at the cap are within
+//! tolerance), the error rising from the halves to the long step each time, so the PI term
+//! held the proposal there: the cycle settles where the long step's factor is 1 (errors
+//! 0.02, 0.02, 0.06: `0.9 · 0.06^(-0.23) · 0.02^0.13` = 1.03, against `0.9 · 0.06^(-0.1)` =
+//! 1.19 with the long step's own error as history). Measured, 24 revolutions at the reference: every pocket worn 2274 steps before,
 //! 1855 after (-18 %); new pockets 1818 and 1769 (test
 //! `sample_grid_keeps_two_steps_an_interval_at_the_cap`).
 //!
@@ -468,7 +470,8 @@ pub struct Integrator {
     w_valid: bool,
     /// Accepted steps since `W` was evaluated.
     w_age: u32,
-    /// Error norm of the previous accepted step (PI term), floored.
+    /// Error norm of the previous accepted step (PI term; ROS34PW2: the previous one not
+    /// shortened to land on `t_end`), floored.
     err_old: f64,
     stats: Stats,
 }
