@@ -483,6 +483,12 @@ pub struct Integrator {
     /// the samples' grid alone (two to each 26 us interval at 36 samples a revolution) and 12
     /// samples a revolution let them grow (60 steps a revolution; ball/pocket power -3.6 %);
     /// with it 12 and 36 samples take 72 and 73 steps a revolution (-0.4 and -0.9 %).
+    /// With every pocket worn (the worn fixture), sixteen replicates of 200 revolutions
+    /// against sixteen resolved (the eighteenth session, once the steps no longer cycled
+    /// below the cap): 14 us, 76 steps a revolution, the pockets' wear +3.1 % (the resolved
+    /// spread 2.3 %), the outer race's +1.5 %, the land force -1.3 %; 10 us, 108 steps, +1.3,
+    /// +0.3 and -0.5 %: a worn cage's statistics wanting the resolved spread need the shorter
+    /// step.
     pub max_step_s: f64,
     /// `ros34pw2` only: the tolerances (relative and absolute) of every component but the
     /// balls' speeds of rotation are this many times the values above; 1 holds every
