@@ -935,8 +935,9 @@ pub(super) fn assemble(
 /// by forward differences ([`cage_rates`]; the exact `d(centre)/dt = velocity` rows come out
 /// of the differences), over the faces touching at the cage's pose with their damping
 /// ([`cage_land::contact_held`]): a face starting to touch within a difference step would
-/// put the jump of its damping pressure into `B` as a stiffness a hundred times the
-/// contact's, under which the W-method holds the cage's speed while the land's force grows
+/// put the jump of its damping pressure into `B` as a stiffness (measured 2e11 1/s^2 at a 2.9
+/// N contact, against the law's 4e9 at 144 N), under which the W-method holds the cage's
+/// speed while the land's force grows
 /// (measured: to 144 N over the 12 steps `W` is kept, the cage's momentum changing by a
 /// seventh of the land's impulse, the step's error estimate blind to it). Its orientation,
 /// in no block, is held.
