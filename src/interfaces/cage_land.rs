@@ -39,6 +39,19 @@ pub struct LandSettings {
     pub cage_mass: f64,
 }
 
+impl LandSettings {
+    /// The damping pressure of a contact over the touching `area` (m^2, positive), Pa s/m
+    /// ([`winkler::damping_per_area`]).
+    fn damping_per_area(&self, area: f64) -> f64 {
+        winkler::damping_per_area(
+            self.foundation_modulus,
+            area,
+            self.damping_ratio,
+            self.cage_mass,
+        )
+    }
+}
+
 /// What the land contact does at one instant, bearing frame.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct LandOutput {
@@ -179,12 +192,6 @@ fn contact_kernel(
     if area <= 0.0 {
         return LandOutput::default();
     }
-    let damping_per_area = winkler::damping_per_area(
-        settings.foundation_modulus,
-        area,
-        settings.damping_ratio,
-        settings.cage_mass,
-    );
     let mut out = forces(
         cage,
         race,
@@ -192,7 +199,7 @@ fn contact_kernel(
         land,
         settings,
         touching,
-        damping_per_area,
+        settings.damping_per_area(area),
         on_face,
     );
     out.area = area;
@@ -290,12 +297,7 @@ pub fn held_contact(
         }
         HeldContact {
             faces: touching.iter().map(|t| t.face).collect(),
-            damping_per_area: winkler::damping_per_area(
-                settings.foundation_modulus,
-                out.area,
-                settings.damping_ratio,
-                settings.cage_mass,
-            ),
+            damping_per_area: settings.damping_per_area(out.area),
         }
     })
 }

@@ -149,14 +149,13 @@ impl WearMapSink {
         let spots = self.last_spots[j];
         let spots = &spots[..self.last_spot_count[j] as usize];
         let total_load: f64 = spots.iter().map(|s| s.load).sum();
-        if spots.is_empty() || total_load <= 0.0 {
-            self.unplaced_pockets[j] += volume;
+        let Some(volume) = place_or_hold(
+            &mut self.unplaced_pockets[j],
+            !spots.is_empty() && total_load > 0.0,
+            volume,
+        ) else {
             return;
-        }
-        let volume = volume + std::mem::take(&mut self.unplaced_pockets[j]);
-        if volume == 0.0 {
-            return;
-        }
+        };
         for spot in spots {
             let share = volume * spot.load / total_load;
             let centre = Vector3::from(spot.point);
@@ -219,14 +218,9 @@ impl WearMapSink {
             .sum();
         // A negative step's volume too, and one before the first touching face, as for the
         // pockets.
-        if total <= 0.0 {
-            self.unplaced_land += volume;
+        let Some(volume) = place_or_hold(&mut self.unplaced_land, total > 0.0, volume) else {
             return;
-        }
-        let volume = volume + std::mem::take(&mut self.unplaced_land);
-        if volume == 0.0 {
-            return;
-        }
+        };
         for &(i, p, v) in &self.last_land_faces {
             self.map.land[i as usize] += volume * p * v / total;
         }
@@ -265,6 +259,18 @@ impl Sink for WearMapSink {
         self.spread_land(event.state.wear.cage_land - before.cage_land);
         self.map.time += event.step;
     }
+}
+
+/// A step's `volume` to lay where the interface's contact is known (`placeable`), with the
+/// volume `held` from the steps before it, or `None`: nothing to lay (a total of zero), or no
+/// place yet, the volume then added to `held` ([`WearMapSink::spread_pocket`]).
+fn place_or_hold(held: &mut f64, placeable: bool, volume: f64) -> Option<f64> {
+    if !placeable {
+        *held += volume;
+        return None;
+    }
+    let volume = volume + std::mem::take(held);
+    (volume != 0.0).then_some(volume)
 }
 
 /// Sectors about the pocket axis (w) for the face search.
