@@ -42,13 +42,13 @@ fn the_fast_path_keeps_the_resolved_answers() {
 
 /// The fast path's error norm holds each ball's speeds of rotation (its orbital speed `psi'`
 /// and its angular velocity) to the scenario's tolerances and every other component to
-/// `integrator.fast_path_tolerance_factor` (10) times them; the resolved path holds every
-/// component to them. Exact: the tolerances are the keys' values times 1 or 10.
+/// `integrator.fast_path_tolerance_factor` (5) times them; the resolved path holds every
+/// component to them. Exact: the tolerances are the keys' values times 1 or 5.
 #[test]
 fn the_fast_path_holds_the_balls_speeds_to_the_tolerances() {
     use cagewear::dynamics::state::{self, Layout, body};
     let i = cagewear::scenario::Integrator::default();
-    assert_eq!(i.fast_path_tolerance_factor, 10.0);
+    assert_eq!(i.fast_path_tolerance_factor, 5.0);
     let fast = cagewear::dynamics::integrator_settings(&common::model(&[]), 12);
     let resolved =
         cagewear::dynamics::integrator_settings(&common::model(&["integrator.method=dopri5"]), 12);
@@ -69,7 +69,7 @@ fn the_fast_path_holds_the_balls_speeds_to_the_tolerances() {
         cage_velocity,
         cage_spin,
     ]
-    .map(|c| (c, 10.0));
+    .map(|c| (c, 5.0));
     for (c, factor) in held.chain(loosened) {
         assert_eq!(
             fast.relative_tolerance[c],
@@ -90,7 +90,7 @@ fn the_fast_path_holds_the_balls_speeds_to_the_tolerances() {
     }
     assert_eq!(
         fast.absolute_tolerance[axial_velocity],
-        10.0 * i.absolute_tolerance_velocity_m_s
+        5.0 * i.absolute_tolerance_velocity_m_s
     );
     let held: Vec<usize> = state::ball_speed_components(12).collect();
     assert_eq!(held.len(), 48);

@@ -454,7 +454,7 @@ pub enum IntegratorMethod {
 /// `fast_path_tolerance_factor` times them: the slip speeds at the races (traction, power, race
 /// wear) are differences of about 1e-4 of the balls' surface speeds, so those speeds need the
 /// tolerance, while the rest (the balls' impacts in their pockets, their approach, the cage, the
-/// ring) keeps the resolved answers ten times looser (its accuracy guard; README, "Speed of the
+/// ring) keeps the resolved answers five times looser (its accuracy guard; README, "Speed of the
 /// fast loop"). All five tenfold looser, the speeds too, fail the guard (an outer-race slip
 /// speed 1.7 % off).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -492,8 +492,16 @@ pub struct Integrator {
     pub max_step_s: f64,
     /// `ros34pw2` only: the tolerances (relative and absolute) of every component but the
     /// balls' speeds of rotation are this many times the values above; 1 holds every
-    /// component to them alike (the fast path before). At 10 the balls' speeds alone set the
-    /// step (30 takes 1.5 % fewer steps).
+    /// component to them alike (the fast path before). With new pockets the balls' speeds
+    /// and the cap set the step at any factor from 3 to 30 (72.8, 72.3 and 72.2 steps a
+    /// revolution at 3, 5 and 10). With every pocket worn the impacts are twice as hard (the
+    /// peak pocket force 73 N against 34 N new, the mean while touching 10 N against 4.5 N)
+    /// and the velocities they change, each ball's radial and axial velocity and the cage's
+    /// translation, carry their error: sixteen replicates of 200 revolutions each against
+    /// sixteen resolved (the nineteenth session), the pockets' wear +3.1 % at 10 (the resolved
+    /// spread 2.3 %), +2.4 % at 7, -0.1 % at 5 and at 3; the land force -1.3, -0.9, -0.1 and
+    /// 0.0 %; 76, 79, 84 and 99 steps a revolution. Holding only those velocities to 5 (the
+    /// rest at 10) leaves +1.3 % at 83 steps, so the default is 5 for every component.
     pub fast_path_tolerance_factor: f64,
 }
 
@@ -508,7 +516,7 @@ impl Default for Integrator {
             absolute_tolerance_angular_velocity_rad_s: 1e-1,
             min_step_s: 1e-14,
             max_step_s: 1.4e-5,
-            fast_path_tolerance_factor: 10.0,
+            fast_path_tolerance_factor: 5.0,
         }
     }
 }
