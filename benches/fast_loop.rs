@@ -3,7 +3,8 @@
 //!
 //! `cargo bench --bench fast_loop [-- REVOLUTIONS]` (default 60, the reference run's length,
 //! so the means are over its 50 revolutions after the transient) prints right-hand-side
-//! evaluations per second, shaft revolutions per wall-second, steps per revolution, the
+//! evaluations per second, shaft revolutions per wall-second (the shortest of three runs of
+//! the default path, each printed; the table's rows are single runs), steps per revolution, the
 //! largest relative change of any per-ball mean when every tolerance is tightened tenfold, and
 //! where the right-hand side's time goes (the balls' contacts against the cage's), on the fast
 //! path and on the resolved one, with the pockets as made and with every pocket the worn
@@ -114,10 +115,21 @@ fn main() {
         .skip(1)
         .find_map(|a| a.parse().ok())
         .unwrap_or(60.0);
-    let (stats, report, wall) = run(&[], revolutions);
+    // Three runs, the same bits each time: this machine's speed moves by tens of per cent
+    // within minutes (other guests on its host), so the least disturbed of three, the
+    // shortest, reads the code's speed; all three are printed.
+    let runs: Vec<_> = (0..3).map(|_| run(&[], revolutions)).collect();
+    let walls: Vec<f64> = runs.iter().map(|r| r.2).collect();
+    let (stats, report, wall) = runs
+        .into_iter()
+        .min_by(|a, b| a.2.total_cmp(&b.2))
+        .expect("three runs");
     let s = &report.integrator;
     println!("reference scenario, {revolutions} shaft revolutions, default tolerances, one thread");
-    println!("  wall time                 {wall:.3} s");
+    println!(
+        "  wall time                 {wall:.3} s (the shortest of three: {:.3}, {:.3}, {:.3} s)",
+        walls[0], walls[1], walls[2]
+    );
     println!(
         "  shaft revolutions / s     {:.1}",
         report.shaft_revolutions / wall
