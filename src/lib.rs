@@ -36,7 +36,7 @@
 //! | | [`files`], [`statistics`], [`wide_vectors`] | whole-file writes; running mean and variance; the hot kernels compiled also for AVX2, chosen at run time (the same bits) |
 //! | model | [`model`] | the one compiled model: groove geometry in metres, masses and inertias, contact moduli and laws compiled for the hot path, the operating point, run options |
 //! | at speed | [`operating`] | operating geometry at speed: centrifugal ring and cage growth, fits, the land clearance |
-//! | geometry | [`geometry`] | cage meshes: generation, OBJ, validation, growth to speed (`at_speed`), the pocket query (`queries/`, the only code that names parry3d), the land's face search (`land_faces`), azimuth sectors |
+//! | geometry | [`geometry`] | cage meshes: generation, OBJ, validation, growth to speed (`at_speed`), the pocket query (`queries/`, the only code that names parry3d), the land's face search and the clearance a guide mesh measures (`land_faces`), azimuth sectors |
 //! | interfaces | [`interfaces`] | one module per contact interface (`ball_race`, `ball_pocket`, `cage_land`): contact geometry -> law -> forces, moments, power, wear severity; the shared kinematics (`motion`) |
 //! | start | [`quasi_static`] | Jones-Harris equilibrium of balls and inner ring, the fast loop's starting state |
 //! | fast loop | [`dynamics`] | the state (`state`, with the balls' Cartesian or cylindrical coordinates, their spins then in their orbits' frames), the right-hand side stage by stage and its Jacobian blocks (`equations`), its contacts as tasks shared with a helper thread (`contact_tasks`), the integrators (`integrator/`: the explicit pairs, the linearly implicit fast path in `integrator/rosenbrock.rs`), the run loop, and what it hands its observers (`observe`) |

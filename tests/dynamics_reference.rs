@@ -435,3 +435,46 @@ fn the_outer_ring_turning_sets_the_orbital_speed() {
         );
     }
 }
+
+/// A worn guide opens the land clearance the fast loop measures the cage's orbit against
+/// (`Setup::land_clearance`: the orbit plot's circle, the summary's
+/// `operating_land_clearance_diametral_m`). The reference cage's bore with every vertex moved
+/// out from the axis by `delta` = 50 um opens the diametral clearance by `2 delta` (closed
+/// form: the faces' centroids scale with the vertices, so their mean distance from the axis
+/// grows by `delta` times its ratio to the bore's radius, `cos(pi/N)`-close to 1 for the
+/// bore's facets; tolerance 0.1 % of `2 delta`); the designed bore opens nothing (exact: the
+/// same mesh measured alike), so the clearance is then the cage's at speed as designed.
+#[test]
+fn a_worn_guide_opens_the_setups_land_clearance() {
+    use cagewear::geometry::at_speed::CageSurfaces;
+    let model = model(&[]);
+    let made = CageSurfaces::as_made(&model).expect("surfaces");
+    let designed = Setup::with_surfaces(&model, &model.operating, &made, None).expect("setup");
+    let speed = designed.quasi_static.mean_orbital_speed();
+    let at_speed = cagewear::operating::cage_at_speed(
+        &model,
+        &designed.quasi_static.operating_geometry,
+        speed,
+    )
+    .expect("cage at speed");
+    assert_eq!(designed.land_clearance, at_speed.land_clearance_m);
+
+    let delta = 50e-6;
+    let scale = 1.0 + delta / (0.5 * model.cage.inside_diameter);
+    let mut worn = made.clone();
+    for v in &mut worn.guide.vertices {
+        v[1] *= scale;
+        v[2] *= scale;
+    }
+    let opened = Setup::with_surfaces(&model, &model.operating, &worn, None).expect("setup");
+    let growth = opened.land_clearance - designed.land_clearance;
+    println!(
+        "opened by {growth:.6e} m against 2 delta = {:.6e} m",
+        2.0 * delta
+    );
+    assert!(
+        (growth - 2.0 * delta).abs() < 1e-3 * 2.0 * delta,
+        "{growth} against {}",
+        2.0 * delta
+    );
+}

@@ -5,7 +5,8 @@
 //! the pocket axis along `+v` and `-v` at several heights `w` across the ball's band, less the
 //! ball diameter; the largest over the heights (where the ball has worn its way furthest).
 //! **Land clearance** (diametral, at rest): twice the mean distance of the guide faces inside
-//! the land's axial stretches from the cage axis, less the land diameter.
+//! the land's axial stretches from the cage axis, less the land diameter
+//! ([`crate::geometry::land_faces::land_clearance`]).
 
 use crate::geometry::mesh::Mesh;
 use nalgebra::Vector3;
@@ -82,32 +83,6 @@ pub fn pocket_clearance(mesh: &Mesh, ball_diameter: f64, heights: &[f64]) -> Opt
         widest = Some(widest.map_or(width, |b: f64| b.max(width)));
     }
     widest.map(|w| w - ball_diameter)
-}
-
-/// Diametral clearance between the guide faces inside `stretches` (axial ranges, cage frame)
-/// and a land of `land_diameter`: twice their mean distance from the axis less the land
-/// diameter (inner land); the land diameter less twice the mean distance (outer land).
-pub fn land_clearance(
-    guide: &Mesh,
-    stretches: &[[f64; 2]; 2],
-    land_diameter: f64,
-    inner: bool,
-) -> f64 {
-    let (mut sum, mut area) = (0.0, 0.0);
-    for i in 0..guide.triangles.len() {
-        let c = guide.centroid(i);
-        if stretches.iter().any(|[x0, x1]| c.x >= *x0 && c.x <= *x1) {
-            let a = guide.area_of(i);
-            sum += a * c.y.hypot(c.z);
-            area += a;
-        }
-    }
-    let mean_radius = if area > 0.0 { sum / area } else { f64::NAN };
-    if inner {
-        2.0 * mean_radius - land_diameter
-    } else {
-        land_diameter - 2.0 * mean_radius
-    }
 }
 
 /// The thinnest cage wall left, m: each web between neighbouring pockets at the cage bore (its

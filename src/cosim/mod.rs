@@ -531,7 +531,7 @@ pub fn run(
         };
         let wall = std::time::Instant::now();
         let clearances = Clearances::measure(model, &progress.surfaces);
-        let fast = runs::fast_loops(model, &progress, &clearances, &epoch_runs, epoch, observer)?;
+        let fast = runs::fast_loops(model, &progress, &epoch_runs, epoch, observer)?;
         let depth_rates = DepthRates::weighted(&progress.surfaces, &fast);
         let rates = weighted_rates(&fast);
         let dt = slow_step(
@@ -632,7 +632,7 @@ impl Clearances {
         Self {
             pocket_mean: pockets.iter().sum::<f64>() / pockets.len() as f64,
             pocket_max: pockets.iter().cloned().fold(f64::NAN, f64::max),
-            land: measure::land_clearance(
+            land: crate::geometry::land_faces::land_clearance(
                 &surfaces.guide,
                 &land.stretches,
                 land.diameter,

@@ -11,7 +11,7 @@
 //! side by side record into detached sinks ([`super::Detached`]) handed back to it one by one
 //! in the cycle's order, so the files read as if the segments had run one after the other.
 
-use super::{Clearances, CosimError, Observer, Progress, Segment};
+use super::{CosimError, Observer, Progress, Segment};
 use crate::dynamics::observe::Sink;
 use crate::dynamics::{RunReport, Setup, State};
 use crate::model::Model;
@@ -58,14 +58,13 @@ pub(super) struct FastLoop {
 pub(super) fn fast_loops(
     model: &Model,
     progress: &Progress,
-    clearances: &Clearances,
     runs: &[Run<'_>],
     epoch: u32,
     observer: &mut dyn Observer,
 ) -> Result<Vec<FastLoop>, CosimError> {
     let revolutions = model.run.revolutions;
     if let [run] = runs {
-        let (setup, start) = prepare(model, progress, clearances, run, epoch)?;
+        let (setup, start) = prepare(model, progress, run, epoch)?;
         let sink = observer.fast_loop(epoch, &setup, revolutions);
         let fast = fast_loop(model, &setup, &start, run, epoch, sink);
         if let Ok(f) = &fast {
@@ -77,7 +76,7 @@ pub(super) fn fast_loops(
     }
     let prepared: Vec<(Setup, State)> = runs
         .par_iter()
-        .map(|run| prepare(model, progress, clearances, run, epoch))
+        .map(|run| prepare(model, progress, run, epoch))
         .collect::<Result<_, _>>()?;
     let sinks: Vec<Box<dyn super::Detached>> = runs
         .iter()
@@ -124,14 +123,13 @@ fn io(reason: String) -> CosimError {
 fn prepare(
     model: &Model,
     progress: &Progress,
-    clearances: &Clearances,
     run: &Run<'_>,
     epoch: u32,
 ) -> Result<(Setup, State), CosimError> {
     let last = progress.ends.iter().find(|e| e.key == run.key);
     // The cage grows at the speed it ran at in the last epoch when the motion continues.
     let cage_speed = last.map(|e| e.cage_speed_rad_s);
-    let mut setup = Setup::with_surfaces(
+    let setup = Setup::with_surfaces(
         model,
         &run.segment.operating,
         &progress.surfaces,
@@ -142,14 +140,6 @@ fn prepare(
         segment: run.segment.name.clone(),
         source,
     })?;
-    // The operating land clearance the cage's orbit is measured against: as made at speed,
-    // opened by what wear has removed from the land since the first epoch (measured at rest).
-    // The contacts themselves run on the worn surfaces.
-    let as_made_land = progress
-        .records
-        .first()
-        .map_or(clearances.land, |r| r.land_clearance_m);
-    setup.land_clearance += clearances.land - as_made_land;
     let mut start = last.map_or_else(|| setup.start.clone(), |e| e.state.clone());
     start.time = 0.0;
     start.wear = crate::dynamics::state::Wear::zero(model.balls.count);

@@ -64,6 +64,19 @@ impl CageSurfaces {
         Self::from_rest(model, &Self::as_made(model)?, cage_speed, options)
     }
 
+    /// The guiding surface as designed (the scenario's dimensions, its mesh segments), whatever
+    /// mesh file the scenario gives: what a worn or measured guide is compared with.
+    pub fn ideal_guide(model: &Model) -> Result<Mesh, SurfacesError> {
+        let c = &model.cage;
+        Ok(generate::ideal_guide_surface(
+            c,
+            model.balls.count,
+            model.balls.diameter,
+            model.grooves.pitch_diameter,
+            model.cage_meshes.guide_segments,
+        )?)
+    }
+
     /// The pocket and guide meshes as made, validated.
     pub fn as_made(model: &Model) -> Result<RestSurfaces, SurfacesError> {
         let sources = &model.cage_meshes;
@@ -75,7 +88,7 @@ impl CageSurfaces {
         };
         let guide = match &sources.guide_file {
             Some(path) => mesh::read_obj(path)?,
-            None => generate::ideal_guide_surface(c, z, d, pitch_diameter, sources.guide_segments)?,
+            None => Self::ideal_guide(model)?,
         };
         let origin = |path: &Option<std::path::PathBuf>| match path {
             Some(p) => p.display().to_string(),

@@ -4,6 +4,7 @@
 //! axis and along it the centroids reach, for the contact's broad phase.
 
 use super::azimuth::Sectors;
+use super::mesh::Mesh;
 use nalgebra::Vector3;
 use std::f64::consts::PI;
 
@@ -87,5 +88,33 @@ impl GuideFaces {
             .spanned(half_angle + 4.0 * PI / count as f64)
             .min(count / 2 + 1);
         sectors.runs_around(middle, span, span)
+    }
+}
+
+/// Diametral clearance between the guide faces inside `stretches` (axial ranges, cage frame)
+/// and a land of `land_diameter`, at rest: twice their area-weighted mean distance from the
+/// axis less the land diameter (inner land); the land diameter less twice the mean distance
+/// (outer land). The wear co-simulation measures its worn guide so every epoch, and the fast
+/// loop's setup the guide it is given ([`crate::dynamics::Setup::with_surfaces`]).
+pub fn land_clearance(
+    guide: &Mesh,
+    stretches: &[[f64; 2]; 2],
+    land_diameter: f64,
+    inner: bool,
+) -> f64 {
+    let (mut sum, mut area) = (0.0, 0.0);
+    for i in 0..guide.triangles.len() {
+        let c = guide.centroid(i);
+        if stretches.iter().any(|[x0, x1]| c.x >= *x0 && c.x <= *x1) {
+            let a = guide.area_of(i);
+            sum += a * c.y.hypot(c.z);
+            area += a;
+        }
+    }
+    let mean_radius = if area > 0.0 { sum / area } else { f64::NAN };
+    if inner {
+        2.0 * mean_radius - land_diameter
+    } else {
+        land_diameter - 2.0 * mean_radius
     }
 }

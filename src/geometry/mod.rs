@@ -10,7 +10,7 @@
 //! | [`generate`] | the ideal meshes: cylindrical and spherical pockets, cage bore and rim, the pocket frames |
 //! | [`queries`] | ball/wall contact queries on a pocket mesh: API, patch trees, bounds, focal points; its `parry.rs` is the only file that uses parry3d |
 //! | [`azimuth`] | equal azimuth sectors about an axis holding face indices, for searches near an azimuth |
-//! | [`land_faces`] | the guiding surface's faces for the land contact: centroids, areas, the search by azimuth |
+//! | [`land_faces`] | the guiding surface's faces for the land contact: centroids, areas, the search by azimuth; the land clearance a guide mesh measures at rest |
 //!
 //! ## Units
 //!

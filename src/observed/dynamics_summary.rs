@@ -103,7 +103,9 @@ pub struct InnerRaceSummary {
 pub struct CageSummary {
     /// Mass, kg.
     pub mass_kg: f64,
-    /// Diametral clearance between its guiding surface and the land at the start, at speed, m.
+    /// Diametral clearance between its guiding surface and the land at the start, at speed, m:
+    /// the designed cage's, opened by what a worn or measured guide mesh measures beyond the
+    /// designed one at rest (`dynamics::Setup::with_surfaces`).
     pub operating_land_clearance_diametral_m: f64,
     /// Centrifugal radial growth of its bore at the starting speed, m.
     pub bore_growth_m: f64,

@@ -289,7 +289,14 @@ fn orbit_plot(
         reason: e.to_string(),
     };
     let um = 1e6;
-    let c = land_clearance_radial * um * 1.1;
+    let after: Vec<&Frame> = frames.iter().filter(|f| f.time_s >= stats_from).collect();
+    // The clearance circle and the whole path in view (a cage held off its land, or a
+    // clearance the guide's mesh does not have, would otherwise run off the axes).
+    let widest = after
+        .iter()
+        .map(|f| f.cage.orbit_radius_m)
+        .fold(land_clearance_radial, f64::max);
+    let c = widest * um * 1.1;
     let root = BitMapBackend::new(path, (800, 800)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(&e))?;
     let mut chart = ChartBuilder::on(&root)
@@ -319,7 +326,6 @@ fn orbit_plot(
         .map_err(|e| err(&e))?
         .label(format!("radial land clearance {} µm", figure(r)))
         .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], BLACK));
-    let after: Vec<&Frame> = frames.iter().filter(|f| f.time_s >= stats_from).collect();
     let (mean, sd) = mean_std(after.iter().map(|f| f.cage.orbit_radius_m * um));
     let colour = PALETTE[0];
     chart
