@@ -441,8 +441,9 @@ fn the_outer_ring_turning_sets_the_orbital_speed() {
 /// `operating_land_clearance_diametral_m`). The reference cage's bore with every vertex moved
 /// out from the axis by `delta` = 50 um opens the diametral clearance by `2 delta` (closed
 /// form: the faces' centroids scale with the vertices, so their mean distance from the axis
-/// grows by `delta` times its ratio to the bore's radius, `cos(pi/N)`-close to 1 for the
-/// bore's facets; tolerance 0.1 % of `2 delta`); the designed bore opens nothing (exact: the
+/// grows by `delta` times its ratio to the bore's radius, a facet's centroid lying at
+/// `sqrt(5 + 4 cos(2 pi/N)) / 3` of it, within 1e-4 of 1 for the bore's facets; tolerance
+/// 0.1 % of `2 delta`); the designed bore opens nothing (exact: the
 /// same mesh measured alike), so the clearance is then the cage's at speed as designed.
 #[test]
 fn a_worn_guide_opens_the_setups_land_clearance() {

@@ -29,7 +29,8 @@ fn derived_report(model: &Model) -> Result<String, Failure> {
     let mut out = String::from("# derived, at rest:\n");
     let op = model.operating;
     // The cage's speed, and so its growth, come from the balls: solve for them as the dynamics
-    // start, so the land clearance here is the one they run with.
+    // start, so the land clearance here is the one they run with (the designed guide's; a
+    // worn guide mesh file opens theirs by what it measures beyond it).
     let solution = quasi_static::solve(model, &op)
         .map_err(|e| Failure::run(format!("quasi-static start: {e}")))?;
     let at_speed = &solution.operating_geometry;

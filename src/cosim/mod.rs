@@ -99,11 +99,12 @@ pub struct EpochRecord {
     pub pocket_clearance_mean_m: f64,
     pub pocket_clearance_max_m: f64,
     pub land_clearance_m: f64,
-    /// The diametral land clearance at speed, m: the cage as made, grown at its running speed,
-    /// plus what wear has opened at rest since the first epoch; the first epoch's is the one
-    /// `check` and `dynamics` report. The fast loop's contacts see the worn meshes
-    /// themselves; its stability metrics (the orbit's eccentricity and spread) are scaled by
-    /// this clearance.
+    /// The diametral land clearance at speed, m: the designed cage's, grown at its running
+    /// speed, plus what the guide measures at rest beyond the designed guide (its wear, and a
+    /// worn or measured guide file's own opening: `dynamics::Setup::with_surfaces`); with the
+    /// generated guide the first epoch's is the one `check` reports. The fast loop's contacts
+    /// see the worn meshes themselves; its stability metrics (the orbit's eccentricity and
+    /// spread) are scaled by this clearance.
     #[serde(default)]
     pub operating_land_clearance_m: f64,
     /// The wear rates the step removed (cycle-averaged: weighted by the segments' durations).

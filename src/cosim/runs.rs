@@ -40,8 +40,8 @@ pub(super) struct FastLoop {
     pub cycle_index: usize,
     pub name: String,
     pub weight: f64,
-    /// The operating (at speed) diametral land clearance it ran with, opened by the land's
-    /// wear, m.
+    /// The operating (at speed) diametral land clearance it ran with, opened by what the guide
+    /// measures beyond the designed one (its wear, a worn guide file's own opening), m.
     pub land_clearance: f64,
     pub report: RunReport,
     pub end: State,

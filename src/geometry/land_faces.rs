@@ -95,7 +95,8 @@ impl GuideFaces {
 /// and a land of `land_diameter`, at rest: twice their area-weighted mean distance from the
 /// axis less the land diameter (inner land); the land diameter less twice the mean distance
 /// (outer land). The wear co-simulation measures its worn guide so every epoch, and the fast
-/// loop's setup the guide it is given ([`crate::dynamics::Setup::with_surfaces`]).
+/// loop's setup the guide it is given, against the designed guide measured alike (the
+/// faceting's bias cancels at equal segments).
 pub fn land_clearance(
     guide: &Mesh,
     stretches: &[[f64; 2]; 2],

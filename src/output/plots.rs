@@ -276,7 +276,8 @@ fn legend_and_present<'a>(
     root.present().map_err(|e| err(&e))
 }
 
-/// The cage centre's path in the radial plane, with the land clearance circle it cannot leave.
+/// The cage centre's path in the radial plane, with the land clearance circle (the guide's
+/// mean clearance: a bore worn locally lets the path cross it).
 fn orbit_plot(
     path: &Path,
     frames: &[Frame],
