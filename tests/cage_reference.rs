@@ -71,11 +71,19 @@ fn reference_operating_land_clearance_is_the_studys() {
 
 /// `check` prints the operating land clearance the dynamics run with (the cage grown at the
 /// quasi-static balls' mean orbital speed, as the fast loop starts), to the 0.1 um it prints,
-/// at the reference speed and at another.
+/// at the reference speed, at another, and with the worn bore (its own clearance, 0.849 mm).
 #[test]
 fn check_prints_the_land_clearance_the_dynamics_use() {
     let scenario = common::reference();
-    for overrides in [&[][..], &["operating.shaft_speed_rpm=40000"]] {
+    let worn_bore = format!(
+        "cage.land_mesh=\"{}\"",
+        common::repo("meshes/reference/worn-bore.obj").display()
+    );
+    for overrides in [
+        &[][..],
+        &["operating.shaft_speed_rpm=40000"],
+        &[worn_bore.as_str()],
+    ] {
         let m = model(overrides);
         let setup = Setup::new(&m, &m.operating).unwrap();
         let mut command = std::process::Command::new(env!("CARGO_BIN_EXE_cagewear"));

@@ -1,6 +1,7 @@
 //! `check`: the resolved scenario and the geometry derived from it.
 
 use super::Failure;
+use cagewear::geometry::at_speed::CageSurfaces;
 use cagewear::model::Model;
 use cagewear::operating::{self, OperatingGeometry};
 use cagewear::quasi_static;
@@ -29,8 +30,11 @@ fn derived_report(model: &Model) -> Result<String, Failure> {
     let mut out = String::from("# derived, at rest:\n");
     let op = model.operating;
     // The cage's speed, and so its growth, come from the balls: solve for them as the dynamics
-    // start, so the land clearance here is the one they run with (the designed guide's; a
-    // worn guide mesh file opens theirs by what it measures beyond it).
+    // start, so the land clearance here is the one they run with (the designed guide's,
+    // opened by what the scenario's guide mesh measures beyond it, as theirs is).
+    let opened = CageSurfaces::as_made(model)
+        .and_then(|rest| CageSurfaces::guide_opening(model, &rest.guide))
+        .map_err(|e| Failure::run(format!("cage surfaces: {e}")))?;
     let solution = quasi_static::solve(model, &op)
         .map_err(|e| Failure::run(format!("quasi-static start: {e}")))?;
     let at_speed = &solution.operating_geometry;
@@ -80,7 +84,7 @@ fn derived_report(model: &Model) -> Result<String, Failure> {
         ),
         format!(
             "guide land clearance          {:.4} mm diametral",
-            mm(operating::land_clearance(model, &rest, &no_growth))
+            mm(operating::land_clearance(model, &rest, &no_growth) + opened)
         ),
         format!(
             "pocket diameter               {:.4} mm",
@@ -132,7 +136,7 @@ fn derived_report(model: &Model) -> Result<String, Failure> {
         ),
         format!(
             "guide land clearance          {:.4} mm diametral",
-            mm(cage.land_clearance_m)
+            mm(cage.land_clearance_m + opened)
         ),
     ];
     for l in lines {

@@ -101,8 +101,8 @@ pub struct EpochRecord {
     pub land_clearance_m: f64,
     /// The diametral land clearance at speed, m: the designed cage's, grown at its running
     /// speed, plus what the guide measures at rest beyond the designed guide (its wear, and a
-    /// worn or measured guide file's own opening: `dynamics::Setup::with_surfaces`); with the
-    /// generated guide the first epoch's is the one `check` reports. The fast loop's contacts
+    /// worn or measured guide file's own opening: `dynamics::Setup::with_surfaces`); the first
+    /// epoch's is the one `check` reports. The fast loop's contacts
     /// see the worn meshes themselves; its stability metrics (the orbit's eccentricity and
     /// spread) are scaled by this clearance.
     #[serde(default)]

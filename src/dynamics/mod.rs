@@ -137,18 +137,8 @@ impl Setup {
         let cage =
             crate::operating::cage_at_speed(model, &solution.operating_geometry, cage_speed)?;
         // The clearance at speed is the designed cage's; a guide worn (or measured) at rest
-        // opens it by what its faces over the land measure beyond the designed guide's, both
-        // measured alike (so the faceting's bias cancels).
-        let land = model.guide_land();
-        let measured = |guide: &crate::geometry::mesh::Mesh| {
-            crate::geometry::land_faces::land_clearance(
-                guide,
-                &land.stretches,
-                land.diameter,
-                land.inner,
-            )
-        };
-        let opened = measured(&rest.guide) - measured(&CageSurfaces::ideal_guide(model)?);
+        // opens it by what its faces over the land measure beyond the designed guide's.
+        let opened = CageSurfaces::guide_opening(model, &rest.guide)?;
         Ok(Self {
             params,
             operating_geometry: geometry,

@@ -77,6 +77,18 @@ impl CageSurfaces {
         )?)
     }
 
+    /// How much wider than the designed guide's the land clearance `guide` measures at rest,
+    /// diametral, m: both measured alike over the land's stretches
+    /// ([`super::land_faces::land_clearance`]), so the faceting's bias cancels at equal
+    /// segments. Zero for the generated guide; a worn or measured guide file's own opening.
+    pub fn guide_opening(model: &Model, guide: &Mesh) -> Result<f64, SurfacesError> {
+        let land = model.guide_land();
+        let measured = |guide: &Mesh| {
+            super::land_faces::land_clearance(guide, &land.stretches, land.diameter, land.inner)
+        };
+        Ok(measured(guide) - measured(&Self::ideal_guide(model)?))
+    }
+
     /// The pocket and guide meshes as made, validated.
     pub fn as_made(model: &Model) -> Result<RestSurfaces, SurfacesError> {
         let sources = &model.cage_meshes;

@@ -319,9 +319,8 @@ pub struct CageAtSpeed {
 /// The cage turning at `speed` (rad/s) with the rings at `geometry`: its growth and its land
 /// clearance. The fast loop starts the cage at the quasi-static balls' mean orbital speed
 /// ([`crate::quasi_static::Solution::mean_orbital_speed`]), and `check` prints the clearance
-/// at that same speed, so the two agree for the designed guide (a guide mesh file that
-/// measures wider opens the fast loop's by the difference, `dynamics::Setup::with_surfaces`;
-/// `check` prints the designed one).
+/// at that same speed, so the two agree (each opened alike by what a guide mesh file
+/// measures beyond the designed guide, `CageSurfaces::guide_opening`).
 pub fn cage_at_speed(
     model: &Model,
     geometry: &OperatingGeometry,
