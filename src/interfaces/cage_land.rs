@@ -175,17 +175,11 @@ fn contact_kernel(
             {
                 continue;
             }
-            let rho = (p.y * p.y + p.z * p.z).sqrt();
-            let penetration = penetration(land, rho);
-            if penetration > 0.0 {
+            let face = Touching::at(i, p, land);
+            if face.penetration > 0.0 {
                 area += faces.areas[i];
-                max_penetration = max_penetration.max(penetration);
-                touching.push(Touching {
-                    face: i,
-                    penetration,
-                    point: p,
-                    rho,
-                });
+                max_penetration = max_penetration.max(face.penetration);
+                touching.push(face);
             }
         }
     }
@@ -326,13 +320,7 @@ pub fn contact_held(
         let offset = to_race * (cage.centre - race.centre);
         for &face in &held.faces {
             let point = to_race_from_cage * faces.centroids[face] + offset;
-            let rho = (point.y * point.y + point.z * point.z).sqrt();
-            touching.push(Touching {
-                face,
-                penetration: penetration(land, rho),
-                point,
-                rho,
-            });
+            touching.push(Touching::at(face, point, land));
         }
         forces(
             cage,
@@ -365,6 +353,20 @@ struct Touching {
     penetration: f64,
     point: Vector3<f64>,
     rho: f64,
+}
+
+impl Touching {
+    /// Face `face` with its centroid at `point` in the race frame.
+    #[inline(always)]
+    fn at(face: usize, point: Vector3<f64>, land: &Land) -> Self {
+        let rho = (point.y * point.y + point.z * point.z).sqrt();
+        Self {
+            face,
+            penetration: penetration(land, rho),
+            point,
+            rho,
+        }
+    }
 }
 
 thread_local! {

@@ -492,12 +492,14 @@ pub struct Integrator {
     pub max_step_s: f64,
     /// `ros34pw2` only: the tolerances (relative and absolute) of every component but the
     /// balls' speeds of rotation are this many times the values above; 1 holds every
-    /// component to them alike (the fast path before). With new pockets the balls' speeds
-    /// and the cap set the step at any factor from 3 to 30 (72.8, 72.3 and 72.2 steps a
-    /// revolution at 3, 5 and 10). With every pocket worn the impacts are harder (resolved,
-    /// the peak pocket force 80 N against 30 N new, the mean while touching 10.5 N against
-    /// 4.1 N) and the velocities they change, each ball's radial and axial velocity and the
-    /// cage's translation, carry their error: sixteen replicates of 200 revolutions each against
+    /// component to them alike (the fast path before). With new pockets the sample grid sets
+    /// the step (two to each 26 us interval at 36 samples a revolution) at 3, 5 and 10 alike
+    /// (72.8, 72.3 and 72.2 steps a revolution). With every pocket worn the impacts are harder
+    /// (resolved, the peak pocket force 80 N against 30 N new, the mean while touching 10.5 N
+    /// against 4.1 N) and the velocities they change, each ball's radial and axial velocity and
+    /// the cage's translation, carry the error of a `W` whose cage block has gone stale while
+    /// the cage bounces on its land (formed every step, factor 10 reads +0.3 %; README,
+    /// "Speed of the fast loop"): sixteen replicates of 200 revolutions each against
     /// sixteen resolved (the nineteenth session), the pockets' wear +3.1 % at 10 (the resolved
     /// spread 2.3 %), +2.4 % at 7, -0.1 % at 5 and at 3; the land force -1.3, -0.9, -0.1 and
     /// 0.0 %; 76, 79, 84 and 99 steps a revolution. Holding only those velocities to 5 (the
